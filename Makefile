@@ -1,0 +1,117 @@
+# hpfc: plain make. Honours CC, CFLAGS, CROSS_COMPILE, PREFIX, DESTDIR.
+# `make help` lists the targets. Local overrides go in config.mak (not committed).
+-include config.mak
+
+CROSS_COMPILE ?=
+CC       ?= cc
+ifeq ($(origin CC),default)
+CC       := $(CROSS_COMPILE)gcc
+endif
+AR       := $(CROSS_COMPILE)ar
+NM       := $(CROSS_COMPILE)nm
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+BUILD    ?= build
+CFLAGS   ?= -O2 -g
+
+# The core's warning set is part of its contract: never relax it here.
+WARN     := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror
+CPPFLAGS_CORE := -Iinclude
+CORE_CFLAGS   := $(WARN) $(CFLAGS) -fstack-usage -fcallgraph-info=su
+# Test and tool code: same warnings, POSIX for the host programs.
+HOST_CFLAGS   := $(WARN) $(CFLAGS) -D_POSIX_C_SOURCE=200809L
+
+SRC  := $(wildcard src/*.c)
+OBJ  := $(patsubst src/%.c,$(BUILD)/obj/src/%.o,$(SRC))
+LIB  := $(BUILD)/libhpfc.a
+
+TEST_SRC  := $(wildcard tests/unit/test_*.c)
+TEST_BIN  := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+TSUP_SRC  := $(wildcard tests/support/*.c)
+TSUP_OBJ  := $(patsubst tests/support/%.c,$(BUILD)/obj/tests/support/%.o,$(TSUP_SRC))
+SIMC_SRC  := $(wildcard sim/common/*.c)
+SIMC_OBJ  := $(patsubst sim/common/%.c,$(BUILD)/obj/sim/common/%.o,$(SIMC_SRC))
+# Only the pseudoinverse test links LAPACK: it is the oracle, never a dependency.
+LAPACK_LIBS := -llapack -lblas
+TEST_LIBS   := -lcmocka -lm
+
+TOOLS := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
+
+.PHONY: all lib test demo install clean help deps deps-test check-static tools
+# Support objects are shared by every test binary: keep them between links.
+.SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ)
+all: lib tools
+
+lib: $(LIB)
+
+help:
+	@echo "hpfc targets:"
+	@echo "  all      library and host tools (default)"
+	@echo "  lib      $(LIB) from src/ alone"
+	@echo "  test     install test deps if root, build and run every test, static checks"
+	@echo "  demo     closed loop on the built-in toy plant, prints metrics"
+	@echo "  install  headers and library into \$$(DESTDIR)\$$(PREFIX)"
+	@echo "  clean    remove $(BUILD)/"
+	@echo "variables: CC CFLAGS CROSS_COMPILE PREFIX DESTDIR BUILD"
+
+$(BUILD)/obj/src/%.o: src/%.c $(wildcard include/hpfc/*.h src/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) $(CORE_CFLAGS) -c $< -o $@
+
+$(LIB): $(OBJ)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/obj/tests/support/%.o: tests/support/%.c $(wildcard include/hpfc/*.h tests/support/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Itests/support $(HOST_CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/sim/common/%.o: sim/common/%.c $(wildcard include/hpfc/*.h sim/common/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Isim/common $(HOST_CFLAGS) -c $< -o $@
+
+$(BUILD)/tests/test_pinv: LDLIBS_EXTRA := $(LAPACK_LIBS)
+$(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(wildcard tests/support/*.h sim/common/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
+
+$(BUILD)/hpfc-replay: tools/replay/replay.c $(wildcard tools/replay/*.c tools/replay/*.h) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Itools/replay $(HOST_CFLAGS) $(filter %.c,$^) $(LIB) -lm -o $@
+
+$(BUILD)/hpfc-toy-demo: sim/toy_demo.c $(SIMC_OBJ) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Isim/common $(HOST_CFLAGS) $< $(SIMC_OBJ) $(LIB) -lm -o $@
+
+tools: $(TOOLS)
+
+deps:
+	@sh tools/deps.sh build
+
+deps-test:
+	@sh tools/deps.sh test
+
+test: deps-test
+	@$(MAKE) --no-print-directory test-run
+
+.PHONY: test-run
+test-run: $(LIB) $(TEST_BIN) $(TOOLS)
+	@$(MAKE) --no-print-directory check-static
+	@sh tools/run_tests.sh $(BUILD) $(TEST_BIN)
+
+# The core must never allocate or do I/O, and hpfc_step's stack must stay bounded.
+STACK_BOUND ?= 8192
+check-static: $(LIB)
+	@sh tools/check_static.sh $(NM) $(LIB) $(BUILD)/obj/src $(STACK_BOUND)
+
+demo: deps
+	@$(MAKE) --no-print-directory $(BUILD)/hpfc-toy-demo
+	$(BUILD)/hpfc-toy-demo
+
+install: $(LIB)
+	install -d $(DESTDIR)$(PREFIX)/include/hpfc $(DESTDIR)$(PREFIX)/lib
+	install -m 644 include/hpfc/*.h $(DESTDIR)$(PREFIX)/include/hpfc/
+	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/
+
+clean:
+	rm -rf $(BUILD)

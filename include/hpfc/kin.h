@@ -1,0 +1,67 @@
+/* Kinematics of a serial arm of revolute joints (n <= HPFC_MAX_DOF) described in URDF
+ * terms, with the fixed chain flange -> force sensor -> tool centre point (TCP).
+ * Gives the TCP pose and the geometric Jacobian in the base and the tool frame. */
+#ifndef HPFC_KIN_H
+#define HPFC_KIN_H
+
+#include "hpfc/config.h"
+#include "hpfc/pose.h"
+#include "hpfc/status.h"
+
+/** One revolute joint, as a URDF <joint>: its frame placed in the parent's frame by
+ *  origin xyz/rpy, rotating about axis (joint frame; normalised by hpfc_chain_init). */
+typedef struct {
+    double xyz[3];
+    double rpy[3];
+    double axis[3];
+    double lower, upper;    /**< position limits, rad (lower < upper) */
+    double vel_max;         /**< rad/s, > 0 */
+    double acc_max;         /**< rad/s^2, > 0, or 0 when the maker publishes none */
+    double effort_max;      /**< N m, > 0 */
+} hpfc_joint;
+
+/** A serial chain base -> joint 1 .. joint n -> flange -> sensor -> TCP. */
+typedef struct {
+    int n;                              /**< number of joints, 1..HPFC_MAX_DOF */
+    hpfc_joint joint[HPFC_MAX_DOF];
+    hpfc_pose base;                     /**< world/base -> frame of joint 1's parent */
+    hpfc_pose flange;                   /**< last joint frame -> flange (fixed) */
+    hpfc_pose sensor;                   /**< flange -> F/T sensor measurement frame */
+    hpfc_pose tcp;                      /**< sensor frame -> TCP (tool z = tool axis) */
+    /* Filled by hpfc_chain_init from the fields above; read-only afterwards. */
+    hpfc_pose origin[HPFC_MAX_DOF];     /**< joint i's origin transform */
+    hpfc_pose flange_to_tcp;            /**< flange * sensor * tcp */
+    int ready;                          /**< 1 after a successful hpfc_chain_init */
+} hpfc_chain;
+
+/** Result of one kinematics evaluation. Twists are [v; w]: v the velocity of the TCP
+ *  point, w the angular velocity. */
+typedef struct {
+    int n;
+    hpfc_pose tcp;                      /**< base -> TCP */
+    hpfc_pose flange;                   /**< base -> flange */
+    hpfc_pose frame[HPFC_MAX_DOF];      /**< base -> joint i frame, at q */
+    double J[6][HPFC_MAX_DOF];          /**< base-frame geometric Jacobian of the TCP */
+    double Jn[6][HPFC_MAX_DOF];         /**< the same twist expressed in the TCP frame */
+} hpfc_kin;
+
+/** Validates the description (finite numbers, non-zero axes, lower < upper, positive
+ *  limits, proper rotations), normalises the axes and precomputes the fixed transforms.
+ *  HPFC_E_CHAIN on any bad field. */
+hpfc_status hpfc_chain_init(hpfc_chain *c);
+
+/** Sets the fixed flange -> sensor and sensor -> TCP transforms (URDF xyz/rpy) and
+ *  re-initialises the chain. HPFC_E_CHAIN on NaN/Inf in the tool (chain left unchanged). */
+hpfc_status hpfc_chain_set_tool(hpfc_chain *c, const double sensor_xyz[3],
+                                const double sensor_rpy[3], const double tcp_xyz[3],
+                                const double tcp_rpy[3]);
+
+/** TCP pose, flange pose, joint frames and both Jacobians at q (n entries); columns and
+ *  frames beyond n are zero / identity.
+ *  HPFC_E_NOT_INIT if the chain is not initialised, HPFC_E_NONFINITE on NaN/Inf in q. */
+hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out);
+
+/** TCP pose only (cheaper: no Jacobian). */
+hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp);
+
+#endif

@@ -1,0 +1,32 @@
+/* Rigid transforms and rotations: URDF xyz/rpy origins, composition, and the
+ * rotation-vector (log/exp) maps used for orientation errors. */
+#ifndef HPFC_POSE_H
+#define HPFC_POSE_H
+
+#include "hpfc/status.h"
+
+/** A rigid transform: x_parent = R x_child + p. */
+typedef struct {
+    double p[3];
+    double R[3][3];
+} hpfc_pose;
+
+/** Identity transform. */
+void hpfc_pose_identity(hpfc_pose *T);
+/** URDF origin: R = Rz(yaw) Ry(pitch) Rx(roll), p = xyz. HPFC_E_NONFINITE on NaN/Inf. */
+hpfc_status hpfc_pose_from_xyz_rpy(const double xyz[3], const double rpy[3], hpfc_pose *T);
+/** C = A B (C may alias A or B). */
+void hpfc_pose_mul(const hpfc_pose *A, const hpfc_pose *B, hpfc_pose *C);
+/** B = A^-1 (B may alias A). */
+void hpfc_pose_inv(const hpfc_pose *A, hpfc_pose *B);
+/** R = exp([w]x), the rotation by |w| about w/|w| (Rodrigues; exact near w = 0). */
+void hpfc_rot_exp(const double w[3], double R[3][3]);
+/** w = log(R) as a rotation vector, |w| in [0, pi]; robust near 0 and near pi.
+ *  R must be a rotation matrix (orthonormal, det +1) to round-off. */
+void hpfc_rot_log(const double R[3][3], double w[3]);
+/** Roll, pitch, yaw with R = Rz(yaw) Ry(pitch) Rx(roll). */
+void hpfc_rot_rpy(const double rpy[3], double R[3][3]);
+/** 1 when every entry of T is finite. */
+int hpfc_pose_is_finite(const hpfc_pose *T);
+
+#endif

@@ -1,0 +1,18 @@
+/* Built-in arm models from the makers' public URDFs and docs (see docs/robots.md):
+ * Rethink Sawyer (the paper's robot), Franka Emika Panda, KUKA LBR iiwa 14 R820. */
+#ifndef HPFC_ROBOTS_H
+#define HPFC_ROBOTS_H
+
+#include "hpfc/kin.h"
+
+/** Sawyer base -> right_hand, with the paper's tool: an F/T sensor 21.6 mm thick on the
+ *  flange and a 10 mm tool, so the TCP is 31.6 mm along flange z with the flange's axes. */
+hpfc_status hpfc_robot_sawyer(hpfc_chain *c);
+/** Panda link0 -> flange (link8), identity sensor and TCP transforms. */
+hpfc_status hpfc_robot_panda(hpfc_chain *c);
+/** iiwa 14 base -> link_ee, identity sensor and TCP transforms. */
+hpfc_status hpfc_robot_iiwa14(hpfc_chain *c);
+/** By name: "sawyer", "panda", "iiwa14". HPFC_E_NOT_FOUND for any other. */
+hpfc_status hpfc_robot_by_name(const char *name, hpfc_chain *c);
+
+#endif
