@@ -1,0 +1,120 @@
+/* The control period of the paper (ALGORITHM.md section 6, lines 1-21): sliding-mode
+ * force constraints at level 1, reference tracking at level 2, home configuration at
+ * level 3, solved by task priority. The caller owns the context; nothing allocates. */
+#ifndef HPFC_CONTROLLER_H
+#define HPFC_CONTROLLER_H
+
+#include "hpfc/config.h"
+#include "hpfc/kin.h"
+#include "hpfc/params.h"
+#include "hpfc/pose.h"
+#include "hpfc/status.h"
+#include "hpfc/svd.h"
+
+/** Flags of hpfc_ref.flags. */
+enum {
+    HPFC_REF_HAS_TWIST = 1 << 0,   /**< twist is given; else backward difference (line 4) */
+    HPFC_REF_HAS_ACCEL = 1 << 1    /**< accel is given; else backward difference (line 5) */
+};
+
+/** Level-2 reference: base-frame TCP pose and, when known, its derivatives. */
+typedef struct {
+    hpfc_pose pose;
+    double twist[6];               /**< [v; w] in the base frame, m/s, rad/s */
+    double accel[6];               /**< its derivative, m/s^2, rad/s^2 */
+    unsigned flags;                /**< HPFC_REF_HAS_* */
+} hpfc_ref;
+
+/** Everything one period consumes. */
+typedef struct {
+    double q[HPFC_MAX_DOF];        /**< joint positions, rad */
+    double qd[HPFC_MAX_DOF];       /**< joint velocities, rad/s */
+    double wrench[6];              /**< [Fx Fy Fz Ta Tb Tc], N and N m: the wrench the tool
+                                        exerts on the environment, TCP frame, at the TCP
+                                        (hpfc_wrench_to_tcp maps a raw reading to this) */
+    hpfc_ref ref;
+    double dt;                     /**< time since the previous period, s (nominally Ts) */
+} hpfc_input;
+
+/** Everything worth logging about one period. Valid after HPFC_OK and after
+ *  HPFC_E_RANK_LOSS; after an input or parameter error only qdd_c (zero) and status. */
+typedef struct {
+    double qdd_c[HPFC_MAX_DOF];    /**< commanded joint accelerations, rad/s^2; all zero
+                                        whenever the status is not HPFC_OK */
+    hpfc_status status;
+    double wrench_f[6];            /**< wrench after the in-step filter, N, N m */
+    double sigma_eq[3];            /**< [Fz - Fz_ref (N), Ta, Tb (torque units)] */
+    double dsigma_eq[3];           /**< their backward-difference rates, per s */
+    double phi_eq[3];
+    double sigma_in;               /**< Fxy - Fxy_max, N */
+    double phi_in;
+    int in_active;                 /**< 1 when phi_in >= 0 (the inequality row acts) */
+    double s_eq[3];                /**< commutation terms used in b_1 */
+    double s_in;
+    int rows1;                     /**< active level-1 rows (3 or 4) */
+    int rank1;                     /**< rank kept by the pseudoinverse of A_1 */
+    double sv1[4];                 /**< singular values of A_1, descending */
+    int rank2;
+    double sv2[6];                 /**< singular values of A_2 N_1 */
+    int rank3;                     /**< rank of N_2 (free joints for level 3; 0 if n <= 6) */
+    double err[6];                 /**< level-2 pose error [p_ref - p; rotvec(R_ref R')] */
+    double res[3];                 /**< ||A_i qdd_c - b_i||_2 per level (0 when absent) */
+    hpfc_pose tcp;                 /**< TCP pose at q */
+} hpfc_output;
+
+/** Controller memory between periods (ALGORITHM.md line 21 and the filter). */
+typedef struct {
+    int started;                   /**< 0 until the first successful step */
+    double F_filt[6];              /**< filter state = previous filtered wrench (F_prev) */
+    int ref_hist;                  /**< previous references seen, saturating at 2: the
+                                        backward differences of lines 4-5 need them */
+    hpfc_pose ref_prev;            /**< p_ref_prev */
+    double ref_twist_prev[6];      /**< dp_ref_prev */
+    double st_int[3];              /**< super-twisting integrals of sign(phi_eq) */
+    unsigned long steps;           /**< successful steps since init or reset */
+} hpfc_state;
+
+/** Scratch of one period; caller-owned so nothing lives on a hidden heap and its size
+ *  is visible (sizeof). Contents are meaningful only inside hpfc_step. */
+typedef struct {
+    hpfc_kin kin;
+    hpfc_mat A;                    /**< task matrix of the current level */
+    hpfc_mat M;                    /**< A_i N_{i-1} */
+    hpfc_mat N;                    /**< null-space projector N_{i-1} */
+    hpfc_svd svd;
+    double b[HPFC_MAT_MAX];
+    double r[HPFC_MAT_MAX];
+} hpfc_work;
+
+/** One controller: arm, parameters, state and scratch, all caller-owned. */
+typedef struct {
+    hpfc_chain chain;
+    hpfc_params params;
+    hpfc_state state;
+    hpfc_work work;
+    int ready;                     /**< 1 after a successful hpfc_init */
+} hpfc_ctrl;
+
+/** Copies chain (initialised, or it is initialised here) and params (validated for
+ *  chain->n joints) into c and resets the state. On error c is left not ready and
+ *  *bad_field (may be NULL) names the first bad parameter for HPFC_E_PARAM. */
+hpfc_status hpfc_init(hpfc_ctrl *c, const hpfc_chain *chain, const hpfc_params *p,
+                      const char **bad_field);
+
+/** Replaces the parameters at run time after validating them; the state is kept
+ *  (the super-twisting integrals are clamped to the new bound). */
+hpfc_status hpfc_set_params(hpfc_ctrl *c, const hpfc_params *p, const char **bad_field);
+
+/** Forgets the previous values, the filter and the integrals: the next step behaves as
+ *  the first (backward differences are zero on a first step). */
+hpfc_status hpfc_reset(hpfc_ctrl *c);
+
+/** One control period. Checks every input (finite; dt within its ratio bounds of Ts),
+ *  then computes qdd_c = qdd_3 (or qdd_2 for n <= 6).
+ *  Returns HPFC_OK; HPFC_E_NULL, HPFC_E_NOT_INIT, HPFC_E_NONFINITE, HPFC_E_RANGE for bad
+ *  input (state untouched); HPFC_E_RANK_LOSS when the active level-1 rows are not of full
+ *  rank (state advanced, since the measurement was valid). On every error
+ *  out->qdd_c is all zero: the port must then bring the joints to a controlled stop. */
+hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out);
+
+#endif

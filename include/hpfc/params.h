@@ -1,0 +1,102 @@
+/* Controller parameters: one typed struct, hpfc_params_default() with the paper's
+ * Table 2 (plus documented choices for what the paper left unpublished), and a
+ * validator that names the first bad field. See docs/params.md for every value. */
+#ifndef HPFC_PARAMS_H
+#define HPFC_PARAMS_H
+
+#include "hpfc/config.h"
+#include "hpfc/status.h"
+
+/** Commutation term of the three level-1 equalities (ALGORITHM.md 3.3). */
+typedef enum {
+    HPFC_EQ_SIGN = 0,             /**< sign(phi), eq. 22 */
+    HPFC_EQ_TANH = 1,             /**< tanh(phi / K_ss), eq. 26 */
+    HPFC_EQ_QUASI_CONTINUOUS = 2, /**< sign(dsigma + K_qc sqrt|sigma| sign sigma), eq. 28 */
+    HPFC_EQ_TWISTING = 3,         /**< sign(dsigma) + K_t sign(sigma), eq. 29 */
+    HPFC_EQ_SUPER_TWISTING = 4,   /**< sqrt|phi| sign(phi) + K_st int sign(phi) dt, eq. 30 */
+    HPFC_EQ_MODE_COUNT = 5
+} hpfc_eq_mode;
+
+/** Commutation term of the lateral-force inequality. */
+typedef enum {
+    HPFC_IN_POS = 0,              /**< pos(phi_in), eq. 13 */
+    HPFC_IN_TANHP = 1,            /**< tanh(phi_in / K_sp) for phi_in >= 0, else 0, eq. 27 */
+    HPFC_IN_MODE_COUNT = 2
+} hpfc_in_mode;
+
+/** Bits of hpfc_params.track_mask: components of the base-frame pose tracked at
+ *  level 2, in the order of the twist [x y z rx ry rz]. */
+enum {
+    HPFC_TRACK_X = 1 << 0, HPFC_TRACK_Y = 1 << 1, HPFC_TRACK_Z = 1 << 2,
+    HPFC_TRACK_RX = 1 << 3, HPFC_TRACK_RY = 1 << 4, HPFC_TRACK_RZ = 1 << 5
+};
+
+/** Index of the three equality constraints in the arrays below. */
+enum { HPFC_CEQ_Z = 0, HPFC_CEQ_A = 1, HPFC_CEQ_B = 2 };
+
+/** Every tunable of the controller. Units are SI unless the name says otherwise;
+ *  torque constraint quantities are in N mm, the paper's units (torque_scale). */
+typedef struct {
+    /* general */
+    double Ts;              /**< nominal control period, s (Table 2: 0.020) */
+    double wc_hz;           /**< first-order wrench low-pass cut-off applied inside
+                                 hpfc_step, Hz; 0 disables it (sensor already filters) */
+    double torque_scale;    /**< N m -> constraint torque units (1000: N mm, as the paper) */
+    /* level 1 */
+    hpfc_eq_mode eq_mode;
+    hpfc_in_mode in_mode;
+    double Fz_ref;          /**< normal force reference, N (15) */
+    double Fxy_max;         /**< lateral force limit, N (20) */
+    double K_eq[3];         /**< derivative weights of phi_eq [z a b], s (0.15) */
+    double K_in;            /**< derivative weight of phi_in, s (0.15) */
+    double u_plus;          /**< switching gain of level 1 (0.06) */
+    double W_eq[3];         /**< switching weights [z a b] (0.33, 16, 16) */
+    double W_in;            /**< switching weight of the inequality (1) */
+    double Ks_eq[3];        /**< stiffness estimates dividing W_eq [z a b] (eq. 42) */
+    double Ks_xy;           /**< stiffness estimate dividing W_in (eq. 43) */
+    double K_ss[3];         /**< tanh softening per equality, constraint units */
+    double K_sp;            /**< tanhp softening, N */
+    double K_qc[3];         /**< quasi-continuous gain per equality */
+    double K_t;             /**< twisting ratio (> 1 for the twisting condition) */
+    double K_st[3];         /**< super-twisting integral gain per equality, 1/s */
+    double st_int_max;      /**< bound on |super-twisting integral|, s (anti wind-up) */
+    double Fxy_eps;         /**< below this lateral force, N, H_in is a zero row */
+    /* level 2 */
+    unsigned track_mask;    /**< HPFC_TRACK_* bits; default X|Y|RZ (the paper) */
+    double K_Tv;            /**< velocity gain, 1/s (5.0) */
+    double K_Tp;            /**< position gain, 1/s^2 (3.0) */
+    double u_plus_T;        /**< switching gain of level 2 (0.01) */
+    double e_pos_max;       /**< saturation of the position error, m; 0 = none */
+    double e_rot_max;       /**< saturation of the orientation error, rad; 0 = none */
+    /* level 3 (only for arms with more than 6 joints) */
+    double K_3v;            /**< 1/s (0.5) */
+    double K_3p;            /**< 1/s^2 (1.0) */
+    double q0[HPFC_MAX_DOF];/**< home configuration, rad */
+    /* pseudoinverse truncation, every level */
+    double pinv_rtol;       /**< relative cut-off (0.01, the authors' rcond) */
+    double pinv_atol;       /**< absolute floor on kept singular values */
+    /* sanity bounds on inputs (checked every step) */
+    double dt_min_ratio;    /**< dt must be >= this * Ts */
+    double dt_max_ratio;    /**< dt must be <= this * Ts */
+    double q_margin;        /**< q may exceed the chain's limits by at most this, rad:
+                                 a reading further out is a sensor fault */
+    double qd_ratio;        /**< |qd| may be at most this * vel_max: beyond, a fault */
+} hpfc_params;
+
+/** Fills p with Table 2 of the paper and the documented choices (docs/params.md);
+ *  q0 is the paper's Sawyer home. Does nothing if p is NULL. */
+void hpfc_params_default(hpfc_params *p);
+
+/** Checks every field for the arm with n joints. Returns HPFC_OK, or HPFC_E_PARAM with
+ *  *bad_field (may be NULL) pointing to the name of the first bad field,
+ *  HPFC_E_NULL on a NULL p. */
+hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_field);
+
+/** Names for options, as used on command lines and in files:
+ *  "sign" "tanh" "quasi-continuous" "twisting" "super-twisting"; "pos" "tanhp". */
+const char *hpfc_eq_mode_name(hpfc_eq_mode m);
+const char *hpfc_in_mode_name(hpfc_in_mode m);
+hpfc_status hpfc_eq_mode_parse(const char *s, hpfc_eq_mode *m);
+hpfc_status hpfc_in_mode_parse(const char *s, hpfc_in_mode *m);
+
+#endif

@@ -1,0 +1,379 @@
+/* One control period of the paper (ALGORITHM.md section 6): input checks, kinematics,
+ * the level-1 sliding-mode constraints, level-2 tracking, level-3 home, solved in
+ * priority order. Every failure leaves qdd_c at zero and says why. */
+#include "hpfc/controller.h"
+
+#include "hpfc/commutation.h"
+#include "hpfc/priority.h"
+#include "hpfc/wrench.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+
+static void zero_output(hpfc_output *out, hpfc_status st)
+{
+    memset(out, 0, sizeof *out);
+    hpfc_pose_identity(&out->tcp);
+    out->status = st;
+}
+
+static hpfc_status finish(hpfc_output *out, hpfc_status st)
+{
+    int i;
+    for (i = 0; i < HPFC_MAX_DOF; ++i) out->qdd_c[i] = 0.0;
+    out->status = st;
+    return st;
+}
+
+hpfc_status hpfc_reset(hpfc_ctrl *c)
+{
+    if (c == NULL) return HPFC_E_NULL;
+    memset(&c->state, 0, sizeof c->state);
+    hpfc_pose_identity(&c->state.ref_prev);
+    return HPFC_OK;
+}
+
+hpfc_status hpfc_set_params(hpfc_ctrl *c, const hpfc_params *p, const char **bad_field)
+{
+    hpfc_status st;
+    int i;
+    if (bad_field) *bad_field = NULL;
+    if (c == NULL || p == NULL) return HPFC_E_NULL;
+    if (!c->ready) return HPFC_E_NOT_INIT;
+    st = hpfc_params_validate(p, c->chain.n, bad_field);
+    if (st != HPFC_OK) return st;
+    c->params = *p;
+    for (i = 0; i < 3; ++i)
+        c->state.st_int[i] = hpfc_st_integrate(c->state.st_int[i], 0.0, 0.0, p->st_int_max);
+    return HPFC_OK;
+}
+
+hpfc_status hpfc_init(hpfc_ctrl *c, const hpfc_chain *chain, const hpfc_params *p,
+                      const char **bad_field)
+{
+    hpfc_status st;
+    if (bad_field) *bad_field = NULL;
+    if (c == NULL || chain == NULL || p == NULL) return HPFC_E_NULL;
+    memset(c, 0, sizeof *c);
+    c->chain = *chain;
+    st = hpfc_chain_init(&c->chain);
+    if (st != HPFC_OK) return st;
+    st = hpfc_params_validate(p, c->chain.n, bad_field);
+    if (st != HPFC_OK) return st;
+    c->params = *p;
+    (void)hpfc_reset(c);
+    c->ready = 1;
+    return HPFC_OK;
+}
+
+static int all_finite(const double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+/* A reference orientation that is not a rotation would make the error meaningless. */
+static int is_rotation(const double R[3][3])
+{
+    int i, j, k;
+    for (i = 0; i < 3; ++i)
+        for (j = 0; j < 3; ++j) {
+            double s = 0.0;
+            for (k = 0; k < 3; ++k) s += R[k][i] * R[k][j];
+            if (fabs(s - (i == j ? 1.0 : 0.0)) > 1e-6) return 0;
+        }
+    return 1;
+}
+
+static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
+{
+    const hpfc_params *p = &c->params;
+    const int n = c->chain.n;
+    int i;
+    if (!all_finite(in->q, n) || !all_finite(in->qd, n) || !all_finite(in->wrench, 6) ||
+        !isfinite(in->dt) || !hpfc_pose_is_finite(&in->ref.pose))
+        return HPFC_E_NONFINITE;
+    if ((in->ref.flags & HPFC_REF_HAS_TWIST) && !all_finite(in->ref.twist, 6))
+        return HPFC_E_NONFINITE;
+    if ((in->ref.flags & HPFC_REF_HAS_ACCEL) && !all_finite(in->ref.accel, 6))
+        return HPFC_E_NONFINITE;
+    if (in->dt < p->dt_min_ratio * p->Ts || in->dt > p->dt_max_ratio * p->Ts)
+        return HPFC_E_RANGE;
+    for (i = 0; i < n; ++i) {
+        const hpfc_joint *jt = &c->chain.joint[i];
+        if (in->q[i] < jt->lower - p->q_margin || in->q[i] > jt->upper + p->q_margin)
+            return HPFC_E_RANGE;
+        if (fabs(in->qd[i]) > p->qd_ratio * jt->vel_max) return HPFC_E_RANGE;
+    }
+    if (!is_rotation(in->ref.pose.R)) return HPFC_E_RANGE;
+    return HPFC_OK;
+}
+
+/* Scales v (len entries) down to Euclidean norm vmax when vmax > 0. */
+static void saturate(double *v, int len, double vmax)
+{
+    double s = 0.0;
+    int i;
+    if (vmax <= 0.0) return;
+    for (i = 0; i < len; ++i) s += v[i] * v[i];
+    s = sqrt(s);
+    if (s > vmax)
+        for (i = 0; i < len; ++i) v[i] *= vmax / s;
+}
+
+/* Rotation vector of Ra Rb' (Ra relative to Rb, base frame). */
+static void rot_diff(const double Ra[3][3], const double Rb[3][3], double w[3])
+{
+    double D[3][3];
+    int i, j, k;
+    for (i = 0; i < 3; ++i)
+        for (j = 0; j < 3; ++j) {
+            double s = 0.0;
+            for (k = 0; k < 3; ++k) s += Ra[i][k] * Rb[j][k];
+            D[i][j] = s;
+        }
+    hpfc_rot_log((const double(*)[3])D, w);
+}
+
+/* Lines 4-5: the reference's velocity and acceleration, given or by backward
+ * difference. A difference needs a previous value, so the first period uses zero
+ * velocity and the first two use zero acceleration rather than a spike. */
+static void ref_derivatives(const hpfc_state *s, const hpfc_ref *ref, double dt,
+                            double dref[6], double ddref[6])
+{
+    int i;
+    if (ref->flags & HPFC_REF_HAS_TWIST) {
+        for (i = 0; i < 6; ++i) dref[i] = ref->twist[i];
+    } else if (s->ref_hist >= 1) {
+        for (i = 0; i < 3; ++i) dref[i] = (ref->pose.p[i] - s->ref_prev.p[i]) / dt;
+        rot_diff(ref->pose.R, s->ref_prev.R, &dref[3]);
+        for (i = 3; i < 6; ++i) dref[i] /= dt;
+    } else {
+        for (i = 0; i < 6; ++i) dref[i] = 0.0;
+    }
+    if (ref->flags & HPFC_REF_HAS_ACCEL) {
+        for (i = 0; i < 6; ++i) ddref[i] = ref->accel[i];
+    } else if (s->ref_hist >= 2 || (s->ref_hist >= 1 && (ref->flags & HPFC_REF_HAS_TWIST))) {
+        for (i = 0; i < 6; ++i) ddref[i] = (dref[i] - s->ref_twist_prev[i]) / dt;
+    } else {
+        for (i = 0; i < 6; ++i) ddref[i] = 0.0;
+    }
+}
+
+/* Lines 6-10: constraint functions, commutation terms and the level-1 task. */
+static int level1_task(hpfc_ctrl *c, const double F[6], const double dF[6], double dt,
+                       hpfc_output *out, hpfc_mat *A, double *b)
+{
+    const hpfc_params *p = &c->params;
+    const hpfc_kin *k = &c->work.kin;
+    const int n = c->chain.n;
+    const double ts = p->torque_scale;
+    /* Jn rows selected by H_eq: tool-z velocity and the angular rates about tool x, y. */
+    static const int jn_row[3] = {2, 3, 4};
+    double Fxy, hx = 0.0, hy = 0.0, dFxy = 0.0;
+    int i, j, rows = 3;
+
+    out->sigma_eq[0] = F[2] - p->Fz_ref;
+    out->sigma_eq[1] = ts * F[3];
+    out->sigma_eq[2] = ts * F[4];
+    out->dsigma_eq[0] = dF[2];
+    out->dsigma_eq[1] = ts * dF[3];
+    out->dsigma_eq[2] = ts * dF[4];
+    for (i = 0; i < 3; ++i) {
+        hpfc_eq_gains g;
+        out->phi_eq[i] = out->sigma_eq[i] + p->K_eq[i] * out->dsigma_eq[i];
+        if (p->eq_mode == HPFC_EQ_SUPER_TWISTING)
+            c->state.st_int[i] =
+                hpfc_st_integrate(c->state.st_int[i], out->phi_eq[i], dt, p->st_int_max);
+        g.K_ss = p->K_ss[i];
+        g.K_qc = p->K_qc[i];
+        g.K_t = p->K_t;
+        g.K_st = p->K_st[i];
+        out->s_eq[i] = hpfc_s_eq(p->eq_mode, &g, out->phi_eq[i], out->sigma_eq[i],
+                                 out->dsigma_eq[i], c->state.st_int[i]);
+    }
+
+    Fxy = sqrt(F[0] * F[0] + F[1] * F[1]);
+    if (Fxy > p->Fxy_eps) {
+        hx = F[0] / Fxy;
+        hy = F[1] / Fxy;
+        dFxy = hx * dF[0] + hy * dF[1];
+    }
+    out->sigma_in = Fxy - p->Fxy_max;
+    out->phi_in = out->sigma_in + p->K_in * dFxy;
+    out->in_active = hpfc_pos(out->phi_in) > 0.0;
+    out->s_in = out->in_active ? hpfc_s_in(p->in_mode, out->phi_in, p->K_sp) : 0.0;
+
+    A->cols = n;
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < n; ++j) A->a[i][j] = p->K_eq[i] * k->Jn[jn_row[i]][j];
+        b[i] = -(p->W_eq[i] / p->Ks_eq[i]) * out->s_eq[i] * p->u_plus;
+    }
+    /* pos(phi_in) multiplies the row: while inactive it would be a zero row, which
+     * contributes nothing to the pseudoinverse, so it is left out altogether. */
+    if (out->in_active) {
+        for (j = 0; j < n; ++j) A->a[3][j] = p->K_in * (hx * k->Jn[0][j] + hy * k->Jn[1][j]);
+        b[3] = -(p->W_in / p->Ks_xy) * out->s_in * p->u_plus;
+        rows = 4;
+    }
+    A->rows = rows;
+    return rows;
+}
+
+/* Lines 11-12: the level-2 task on the selected base-frame components. */
+static int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dref[6],
+                       const double ddref[6], hpfc_output *out, hpfc_mat *A, double *b)
+{
+    const hpfc_params *p = &c->params;
+    const hpfc_kin *k = &c->work.kin;
+    const int n = c->chain.n;
+    double e[6], de[6];
+    int i, j, rows = 0;
+
+    for (i = 0; i < 3; ++i) e[i] = in->ref.pose.p[i] - k->tcp.p[i];
+    rot_diff(in->ref.pose.R, k->tcp.R, &e[3]);
+    saturate(e, 3, p->e_pos_max);
+    saturate(&e[3], 3, p->e_rot_max);
+    for (i = 0; i < 6; ++i) {
+        double v = 0.0;
+        for (j = 0; j < n; ++j) v += k->J[i][j] * in->qd[j];
+        de[i] = dref[i] - v;
+        out->err[i] = e[i];
+    }
+    A->cols = n;
+    for (i = 0; i < 6; ++i) {
+        if (!(p->track_mask & (1u << i))) continue;
+        for (j = 0; j < n; ++j) A->a[rows][j] = k->J[i][j];
+        b[rows] = ddref[i] + p->K_Tv * de[i] + p->K_Tp * e[i] +
+                  p->u_plus_T * hpfc_sign(de[i] + (p->K_Tp / p->K_Tv) * e[i]);
+        ++rows;
+    }
+    A->rows = rows;
+    return rows;
+}
+
+static double residual(const hpfc_mat *A, const double *b, const double *x)
+{
+    double s2 = 0.0;
+    int i, j;
+    for (i = 0; i < A->rows; ++i) {
+        double r = -b[i];
+        for (j = 0; j < A->cols; ++j) r += A->a[i][j] * x[j];
+        s2 += r * r;
+    }
+    return sqrt(s2);
+}
+
+static void copy_sv(const hpfc_svd *d, double *dst, int cap)
+{
+    int i;
+    for (i = 0; i < cap; ++i) dst[i] = i < d->k ? d->s[i] : 0.0;
+}
+
+hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
+{
+    hpfc_work *w;
+    hpfc_state *s;
+    const hpfc_params *p;
+    hpfc_nullspace ns;
+    hpfc_pinv_tol tol;
+    double F[6], dF[6], dref[6], ddref[6], qdd[HPFC_MAX_DOF], r3[HPFC_MAX_DOF];
+    double b1[4];
+    hpfc_status st;
+    int i, n, rows1, rows2;
+
+    if (out == NULL) return HPFC_E_NULL;
+    zero_output(out, HPFC_OK);
+    if (c == NULL || in == NULL) return finish(out, HPFC_E_NULL);
+    if (!c->ready) return finish(out, HPFC_E_NOT_INIT);
+    st = check_input(c, in);
+    if (st != HPFC_OK) return finish(out, st);
+
+    w = &c->work;
+    s = &c->state;
+    p = &c->params;
+    n = c->chain.n;
+    tol.rtol = p->pinv_rtol;
+    tol.atol = p->pinv_atol;
+
+    /* Line 1 and 6: filtered wrench and its backward difference. */
+    for (i = 0; i < 6; ++i) F[i] = in->wrench[i];
+    if (s->started) {
+        double prev[6];
+        for (i = 0; i < 6; ++i) prev[i] = s->F_filt[i];
+        hpfc_lowpass6(prev, in->wrench, p->wc_hz, in->dt);
+        for (i = 0; i < 6; ++i) {
+            F[i] = prev[i];
+            dF[i] = (F[i] - s->F_filt[i]) / in->dt;
+        }
+    } else {
+        for (i = 0; i < 6; ++i) dF[i] = 0.0;
+    }
+    for (i = 0; i < 6; ++i) out->wrench_f[i] = F[i];
+
+    /* Lines 2-3. */
+    st = hpfc_kin_eval(&c->chain, in->q, &w->kin);
+    if (st != HPFC_OK) return finish(out, st);
+    out->tcp = w->kin.tcp;
+
+    /* Lines 4-5. */
+    ref_derivatives(s, &in->ref, in->dt, dref, ddref);
+
+    /* Lines 7-10 and 15-16: level 1. */
+    rows1 = level1_task(c, F, dF, in->dt, out, &w->A, b1);
+    out->rows1 = rows1;
+    for (i = 0; i < n; ++i) qdd[i] = 0.0;
+    (void)hpfc_nullspace_init(&ns, n);
+    st = hpfc_task_add(&ns, &w->A, b1, &tol, qdd, &w->M, &w->svd, &out->rank1);
+    copy_sv(&w->svd, out->sv1, 4);
+    if (st == HPFC_OK) out->res[0] = residual(&w->A, b1, qdd);
+
+    /* Line 21, done here so that a rank loss, whose measurement was valid, still
+     * leaves consistent differences for the next period. */
+    for (i = 0; i < 6; ++i) s->F_filt[i] = F[i];
+    s->ref_prev = in->ref.pose;
+    for (i = 0; i < 6; ++i) s->ref_twist_prev[i] = dref[i];
+    if (s->ref_hist < 2) s->ref_hist++;
+    s->started = 1;
+
+    if (st != HPFC_OK) return finish(out, st);
+    /* Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed. */
+    if (out->rank1 < rows1) return finish(out, HPFC_E_RANK_LOSS);
+
+    /* Lines 11-12 and 17-18: level 2. */
+    rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
+    if (rows2 > 0) {
+        st = hpfc_task_add(&ns, &w->A, w->b, &tol, qdd, &w->M, &w->svd, &out->rank2);
+        if (st != HPFC_OK) return finish(out, st);
+        copy_sv(&w->svd, out->sv2, 6);
+        out->res[1] = residual(&w->A, w->b, qdd);
+    }
+
+    /* Lines 13-14 and 19: level 3, A_3 = I, so pinv(A_3 N_2) = N_2 (a projector). */
+    if (n > 6) {
+        for (i = 0; i < n; ++i)
+            r3[i] = -p->K_3v * in->qd[i] + p->K_3p * (p->q0[i] - in->q[i]) - qdd[i];
+        hpfc_nullspace_project(&ns, r3, r3);
+        for (i = 0; i < n; ++i) qdd[i] += r3[i];
+        out->rank3 = n - ns.k;
+        {
+            double s2 = 0.0;
+            for (i = 0; i < n; ++i) {
+                double e3 = qdd[i] - (-p->K_3v * in->qd[i] + p->K_3p * (p->q0[i] - in->q[i]));
+                s2 += e3 * e3;
+            }
+            out->res[2] = sqrt(s2);
+        }
+    }
+
+    /* Defensive: the checks above make this unreachable, but a joint must never see
+     * a non-finite command. */
+    if (!all_finite(qdd, n)) return finish(out, HPFC_E_NONFINITE);
+    for (i = 0; i < n; ++i) out->qdd_c[i] = qdd[i];
+    s->steps++;
+    return HPFC_OK;
+}

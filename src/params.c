@@ -1,0 +1,168 @@
+/* Defaults (the paper's Table 2 plus documented choices, docs/params.md) and the
+ * validator of hpfc_params, and the option names used by tools and files. */
+#include "hpfc/params.h"
+
+#include <math.h>
+#include <string.h>
+
+/* The paper's home configuration of the Sawyer (Table 2). */
+static const double paper_q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
+
+void hpfc_params_default(hpfc_params *p)
+{
+    int i;
+    if (p == NULL) return;
+    memset(p, 0, sizeof *p);
+    p->Ts = 0.020;
+    p->wc_hz = 73.0;
+    p->torque_scale = 1000.0;
+    p->eq_mode = HPFC_EQ_TANH;
+    p->in_mode = HPFC_IN_TANHP;
+    p->Fz_ref = 15.0;
+    p->Fxy_max = 20.0;
+    for (i = 0; i < 3; ++i) p->K_eq[i] = 0.15;
+    p->K_in = 0.15;
+    p->u_plus = 0.06;
+    p->W_eq[HPFC_CEQ_Z] = 0.33;
+    p->W_eq[HPFC_CEQ_A] = 16.0;
+    p->W_eq[HPFC_CEQ_B] = 16.0;
+    p->W_in = 1.0;
+    /* Unpublished in the paper; the authors' implementation's gradient scaling. */
+    p->Ks_eq[HPFC_CEQ_Z] = 2.0;
+    p->Ks_eq[HPFC_CEQ_A] = 15.0;
+    p->Ks_eq[HPFC_CEQ_B] = 15.0;
+    p->Ks_xy = 4.0;
+    p->K_ss[HPFC_CEQ_Z] = 1.0;
+    p->K_ss[HPFC_CEQ_A] = 10.0;
+    p->K_ss[HPFC_CEQ_B] = 10.0;
+    p->K_sp = 1.0;
+    p->K_qc[HPFC_CEQ_Z] = 5.0;
+    p->K_qc[HPFC_CEQ_A] = 30.0;
+    p->K_qc[HPFC_CEQ_B] = 30.0;
+    p->K_t = 1.5;
+    for (i = 0; i < 3; ++i) p->K_st[i] = 1.0;
+    p->st_int_max = 2.0;
+    p->Fxy_eps = 1e-6;
+    p->track_mask = HPFC_TRACK_X | HPFC_TRACK_Y | HPFC_TRACK_RZ;
+    p->K_Tv = 5.0;
+    p->K_Tp = 3.0;
+    p->u_plus_T = 0.01;
+    p->e_pos_max = 0.02;
+    p->e_rot_max = 0.35;
+    p->K_3v = 0.5;
+    p->K_3p = 1.0;
+    for (i = 0; i < 7 && i < HPFC_MAX_DOF; ++i) p->q0[i] = paper_q0[i];
+    p->pinv_rtol = 0.01;
+    p->pinv_atol = 1e-6;
+    p->dt_min_ratio = 0.1;
+    p->dt_max_ratio = 10.0;
+    p->q_margin = 0.2;
+    p->qd_ratio = 2.0;
+}
+
+/* Each check names the field so a configuration error points at its line. */
+#define REQUIRE(cond, field)                 \
+    do {                                     \
+        if (!(cond)) {                       \
+            if (bad_field) *bad_field = (field); \
+            return HPFC_E_PARAM;             \
+        }                                    \
+    } while (0)
+
+static int fin(double x) { return isfinite(x) != 0; }
+static int pos_fin(double x) { return fin(x) && x > 0.0; }
+static int nonneg_fin(double x) { return fin(x) && x >= 0.0; }
+
+hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_field)
+{
+    int i;
+    if (bad_field) *bad_field = NULL;
+    if (p == NULL) return HPFC_E_NULL;
+    REQUIRE(n >= 1 && n <= HPFC_MAX_DOF, "n");
+    REQUIRE(pos_fin(p->Ts) && p->Ts <= 1.0, "Ts");
+    REQUIRE(nonneg_fin(p->wc_hz), "wc_hz");
+    REQUIRE(pos_fin(p->torque_scale), "torque_scale");
+    REQUIRE((int)p->eq_mode >= 0 && p->eq_mode < HPFC_EQ_MODE_COUNT, "eq_mode");
+    REQUIRE((int)p->in_mode >= 0 && p->in_mode < HPFC_IN_MODE_COUNT, "in_mode");
+    REQUIRE(nonneg_fin(p->Fz_ref), "Fz_ref");
+    REQUIRE(pos_fin(p->Fxy_max), "Fxy_max");
+    for (i = 0; i < 3; ++i) {
+        /* A zero K_eq would make the level-1 row (K_eq H Jn) vanish. */
+        REQUIRE(pos_fin(p->K_eq[i]), "K_eq");
+        REQUIRE(pos_fin(p->W_eq[i]), "W_eq");
+        REQUIRE(pos_fin(p->Ks_eq[i]), "Ks_eq");
+        REQUIRE(pos_fin(p->K_ss[i]), "K_ss");
+        REQUIRE(nonneg_fin(p->K_qc[i]), "K_qc");
+        REQUIRE(nonneg_fin(p->K_st[i]), "K_st");
+    }
+    REQUIRE(pos_fin(p->K_in), "K_in");
+    REQUIRE(pos_fin(p->u_plus), "u_plus");
+    REQUIRE(pos_fin(p->W_in), "W_in");
+    REQUIRE(pos_fin(p->Ks_xy), "Ks_xy");
+    REQUIRE(pos_fin(p->K_sp), "K_sp");
+    REQUIRE(nonneg_fin(p->K_t), "K_t");
+    REQUIRE(nonneg_fin(p->st_int_max), "st_int_max");
+    REQUIRE(pos_fin(p->Fxy_eps) && p->Fxy_eps < p->Fxy_max, "Fxy_eps");
+    REQUIRE(p->track_mask <= 0x3fu, "track_mask");
+    /* K_Tv divides K_Tp in the level-2 switching surface. */
+    REQUIRE(pos_fin(p->K_Tv), "K_Tv");
+    REQUIRE(nonneg_fin(p->K_Tp), "K_Tp");
+    REQUIRE(nonneg_fin(p->u_plus_T), "u_plus_T");
+    REQUIRE(nonneg_fin(p->e_pos_max), "e_pos_max");
+    REQUIRE(nonneg_fin(p->e_rot_max), "e_rot_max");
+    REQUIRE(nonneg_fin(p->K_3v), "K_3v");
+    REQUIRE(nonneg_fin(p->K_3p), "K_3p");
+    for (i = 0; i < n; ++i) REQUIRE(fin(p->q0[i]), "q0");
+    /* A round-off-level cut-off inverts the ~1e-16 singular values that the projected
+     * tasks carry in floating point (ALGORITHM.md 2): refuse it. */
+    REQUIRE(fin(p->pinv_rtol) && p->pinv_rtol >= 1e-6 && p->pinv_rtol < 1.0, "pinv_rtol");
+    REQUIRE(nonneg_fin(p->pinv_atol), "pinv_atol");
+    REQUIRE(pos_fin(p->dt_min_ratio) && p->dt_min_ratio <= 1.0, "dt_min_ratio");
+    REQUIRE(fin(p->dt_max_ratio) && p->dt_max_ratio >= 1.0, "dt_max_ratio");
+    REQUIRE(nonneg_fin(p->q_margin), "q_margin");
+    REQUIRE(fin(p->qd_ratio) && p->qd_ratio >= 1.0, "qd_ratio");
+    return HPFC_OK;
+}
+
+static const char *const eq_names[HPFC_EQ_MODE_COUNT] = {
+    "sign", "tanh", "quasi-continuous", "twisting", "super-twisting"
+};
+static const char *const in_names[HPFC_IN_MODE_COUNT] = {"pos", "tanhp"};
+
+const char *hpfc_eq_mode_name(hpfc_eq_mode m)
+{
+    if ((int)m < 0 || m >= HPFC_EQ_MODE_COUNT) return "unknown";
+    return eq_names[m];
+}
+
+const char *hpfc_in_mode_name(hpfc_in_mode m)
+{
+    if ((int)m < 0 || m >= HPFC_IN_MODE_COUNT) return "unknown";
+    return in_names[m];
+}
+
+hpfc_status hpfc_eq_mode_parse(const char *s, hpfc_eq_mode *m)
+{
+    int i;
+    if (s == NULL || m == NULL) return HPFC_E_NULL;
+    for (i = 0; i < (int)HPFC_EQ_MODE_COUNT; ++i) {
+        if (strcmp(s, eq_names[i]) == 0) {
+            *m = (hpfc_eq_mode)i;
+            return HPFC_OK;
+        }
+    }
+    return HPFC_E_NOT_FOUND;
+}
+
+hpfc_status hpfc_in_mode_parse(const char *s, hpfc_in_mode *m)
+{
+    int i;
+    if (s == NULL || m == NULL) return HPFC_E_NULL;
+    for (i = 0; i < (int)HPFC_IN_MODE_COUNT; ++i) {
+        if (strcmp(s, in_names[i]) == 0) {
+            *m = (hpfc_in_mode)i;
+            return HPFC_OK;
+        }
+    }
+    return HPFC_E_NOT_FOUND;
+}

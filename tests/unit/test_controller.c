@@ -1,0 +1,510 @@
+/* hpfc_step against the definitions of ALGORITHM.md: level 1 solved exactly when its
+ * active rows have full rank, the lower levels only in its null space, level 3 leaving
+ * levels 1-2 untouched, the inequality using no rank while inactive, rank loss at a
+ * singular configuration, and every input error answered with zero acceleration. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "hpfc/hpfc.h"
+#include "rng.h"
+
+static const double sawyer_q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
+
+static double norm(const double *x, int n)
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < n; ++i) s += x[i] * x[i];
+    return sqrt(s);
+}
+
+/* A random, in-contact looking state of the arm within its limits. */
+static void random_input(rng_state *r, const hpfc_chain *c, hpfc_input *in, int lateral)
+{
+    int i;
+    hpfc_pose tcp;
+    double w[3];
+    memset(in, 0, sizeof *in);
+    for (i = 0; i < c->n; ++i) {
+        const hpfc_joint *j = &c->joint[i];
+        double mid = 0.5 * (j->lower + j->upper), half = 0.4 * (j->upper - j->lower);
+        in->q[i] = mid + rng_range(r, -half, half);
+        in->qd[i] = rng_range(r, -0.3, 0.3);
+    }
+    in->wrench[2] = rng_range(r, 5.0, 25.0);
+    in->wrench[3] = rng_range(r, -0.2, 0.2);
+    in->wrench[4] = rng_range(r, -0.2, 0.2);
+    in->wrench[5] = rng_range(r, -0.1, 0.1);
+    if (lateral) { /* beyond Fxy_max: the inequality acts */
+        double a = rng_range(r, 0.0, 6.283185307179586), m = rng_range(r, 21.0, 40.0);
+        in->wrench[0] = m * cos(a);
+        in->wrench[1] = m * sin(a);
+    } else {
+        in->wrench[0] = rng_range(r, -8.0, 8.0);
+        in->wrench[1] = rng_range(r, -8.0, 8.0);
+    }
+    assert_int_equal(hpfc_kin_fk(c, in->q, &tcp), HPFC_OK);
+    in->ref.pose = tcp;
+    for (i = 0; i < 3; ++i) {
+        in->ref.pose.p[i] += rng_range(r, -0.01, 0.01);
+        w[i] = rng_range(r, -0.1, 0.1);
+    }
+    {
+        double Rw[3][3], R[3][3];
+        int a, b, k;
+        hpfc_rot_exp(w, Rw);
+        for (a = 0; a < 3; ++a)
+            for (b = 0; b < 3; ++b) {
+                R[a][b] = 0.0;
+                for (k = 0; k < 3; ++k) R[a][b] += Rw[a][k] * tcp.R[k][b];
+            }
+        memcpy(in->ref.pose.R, R, sizeof R);
+    }
+    in->dt = 0.02;
+}
+
+/* Level 1 rebuilt from ALGORITHM.md 3.2-3.3 and the step's own phi/sigma (first-step
+ * values are checked separately), independent of the controller's assembly code. */
+static int level1_oracle(const hpfc_params *p, const hpfc_kin *k, const hpfc_output *o,
+                         const double F[6], hpfc_mat *A, double *b)
+{
+    int i, j, rows = 3;
+    const int jr[3] = {2, 3, 4};
+    hpfc_mat_zero(A, 4, k->n);
+    for (i = 0; i < 3; ++i) {
+        hpfc_eq_gains g;
+        g.K_ss = p->K_ss[i];
+        g.K_qc = p->K_qc[i];
+        g.K_t = p->K_t;
+        g.K_st = p->K_st[i];
+        for (j = 0; j < k->n; ++j) A->a[i][j] = p->K_eq[i] * k->Jn[jr[i]][j];
+        b[i] = -p->W_eq[i] / p->Ks_eq[i] * p->u_plus *
+               hpfc_s_eq(p->eq_mode, &g, o->phi_eq[i], o->sigma_eq[i], o->dsigma_eq[i], 0.0);
+    }
+    if (o->phi_in >= 0.0) {
+        double fxy = hypot(F[0], F[1]);
+        for (j = 0; j < k->n; ++j)
+            A->a[3][j] = p->K_in * (F[0] / fxy * k->Jn[0][j] + F[1] / fxy * k->Jn[1][j]);
+        b[3] = -p->W_in / p->Ks_xy * p->u_plus * hpfc_s_in(p->in_mode, o->phi_in, p->K_sp);
+        rows = 4;
+    }
+    A->rows = rows;
+    return rows;
+}
+
+static void Ax(const hpfc_mat *A, const double *x, double *y)
+{
+    assert_int_equal(hpfc_mat_vec(A, x, y), HPFC_OK);
+}
+
+static void check_priority(const hpfc_chain *chain, int lateral, int count, uint64_t seed)
+{
+    hpfc_ctrl c, c0;
+    hpfc_params p, p0;
+    rng_state r;
+    double worst1 = 0.0, worst_ns = 0.0, worst_l3 = 0.0;
+    int t, m, full = 0;
+    hpfc_eq_mode modes[2] = {HPFC_EQ_SIGN, HPFC_EQ_TANH};
+    rng_seed(&r, seed);
+    for (t = 0; t < count; ++t) {
+        hpfc_input in;
+        hpfc_output o, o0;
+        hpfc_kin k;
+        hpfc_mat A1, X;
+        double b1[4], y[4], qdd1[HPFC_MAX_DOF], d[HPFC_MAX_DOF];
+        int rows, i, rank;
+        hpfc_status st0, st1;
+        hpfc_pinv_tol tol;
+        hpfc_params_default(&p);
+        p.eq_mode = modes[t % 2];
+        p.in_mode = (t / 2) % 2 ? HPFC_IN_TANHP : HPFC_IN_POS;
+        p.wc_hz = 0.0;
+        for (i = 0; i < chain->n; ++i) p.q0[i] = 0.5 * (chain->joint[i].lower + chain->joint[i].upper);
+        p0 = p;
+        p0.K_3v = 0.0;
+        p0.K_3p = 0.0;
+        assert_int_equal(hpfc_init(&c, chain, &p, NULL), HPFC_OK);
+        assert_int_equal(hpfc_init(&c0, chain, &p0, NULL), HPFC_OK);
+        random_input(&r, chain, &in, lateral);
+        st1 = hpfc_step(&c, &in, &o);
+        assert_true(st1 == HPFC_OK || st1 == HPFC_E_RANK_LOSS);
+        st0 = hpfc_step(&c0, &in, &o0);
+        assert_int_equal(st0, st1);
+        /* The second period has non-zero wrench rates and reference differences. */
+        for (i = 0; i < 6; ++i) in.wrench[i] += rng_range(&r, -0.5, 0.5);
+        for (i = 0; i < chain->n; ++i) in.q[i] += in.qd[i] * in.dt;
+        st1 = hpfc_step(&c, &in, &o);
+        st0 = hpfc_step(&c0, &in, &o0);
+        assert_int_equal(hpfc_kin_eval(chain, in.q, &k), HPFC_OK);
+        rows = level1_oracle(&p, &k, &o, in.wrench, &A1, b1);
+        assert_int_equal(rows, o.rows1);
+        assert_int_equal(o.in_active, lateral ? (o.phi_in >= 0.0) : 0);
+        if (o.rank1 < rows) {
+            /* lost rank: reported, and nothing but zero commanded */
+            assert_int_equal(st1, HPFC_E_RANK_LOSS);
+            assert_int_equal(st0, HPFC_E_RANK_LOSS);
+            for (i = 0; i < HPFC_MAX_DOF; ++i) assert_true(o.qdd_c[i] == 0.0);
+            continue;
+        }
+        assert_int_equal(st1, HPFC_OK);
+        assert_int_equal(st0, HPFC_OK);
+        full++;
+        /* A_1 qdd_c = b_1 */
+        Ax(&A1, o.qdd_c, y);
+        for (i = 0; i < rows; ++i) y[i] -= b1[i];
+        worst1 = fmax(worst1, norm(y, rows) / fmax(norm(b1, rows), 1e-300));
+        if (getenv("HPFC_DEBUG") && norm(y, rows) / norm(b1, rows) > 1e-11)
+            printf("t=%d rel %.3g |b1| %.3g |qdd| %.3g sv1 %.3g %.3g %.3g %.3g rows %d\n", t,
+                   norm(y, rows) / norm(b1, rows), norm(b1, rows), norm(o.qdd_c, chain->n),
+                   o.sv1[0], o.sv1[1], o.sv1[2], o.sv1[3], rows);
+        /* qdd_c - pinv(A_1) b_1 lies in null(A_1) */
+        tol.rtol = p.pinv_rtol;
+        tol.atol = p.pinv_atol;
+        assert_int_equal(hpfc_pinv(&A1, &tol, &X, NULL, &rank), HPFC_OK);
+        assert_int_equal(rank, rows);
+        Ax(&X, b1, qdd1);
+        for (i = 0; i < chain->n; ++i) d[i] = o.qdd_c[i] - qdd1[i];
+        Ax(&A1, d, y);
+        worst_ns = fmax(worst_ns, norm(y, rows) / (hpfc_mat_max_abs(&A1) * fmax(norm(d, chain->n), 1e-300)));
+        /* level 3 changes neither level 1 nor level 2 */
+        for (i = 0; i < chain->n; ++i) d[i] = o.qdd_c[i] - o0.qdd_c[i];
+        Ax(&A1, d, y);
+        worst_l3 = fmax(worst_l3, norm(y, rows) / (hpfc_mat_max_abs(&A1) * fmax(norm(d, chain->n), 1e-12)));
+        {
+            hpfc_mat A2;
+            double y2[6];
+            int rr = 0, jj;
+            hpfc_mat_zero(&A2, 3, chain->n);
+            for (m = 0; m < 6; ++m) {
+                if (!(p.track_mask & (1u << m))) continue;
+                for (jj = 0; jj < chain->n; ++jj) A2.a[rr][jj] = k.J[m][jj];
+                rr++;
+            }
+            A2.rows = rr;
+            Ax(&A2, d, y2);
+            if (o.rank2 == rr && o.sv2[rr - 1] > 1e-3)
+                worst_l3 = fmax(worst_l3, norm(y2, rr) / (hpfc_mat_max_abs(&A2) * fmax(norm(d, chain->n), 1e-12)));
+            assert_true(fabs(o.res[1] - o0.res[1]) <= 1e-9 * (1.0 + o0.res[1]));
+        }
+        if (chain->n <= 6) {
+            assert_int_equal(o.rank3, 0);
+            assert_true(o.res[2] == 0.0);
+            for (i = 0; i < chain->n; ++i) assert_true(o.qdd_c[i] == o0.qdd_c[i]);
+        }
+        for (i = 0; i < chain->n; ++i) assert_true(isfinite(o.qdd_c[i]));
+    }
+    print_message("n=%d lateral=%d: %d/%d full-rank states; worst |A1 qdd - b1|/|b1| %.2e, "
+                  "worst null-space leak %.2e, worst level-3 leak into levels 1-2 %.2e\n",
+                  chain->n, lateral, full, count, worst1, worst_ns, worst_l3);
+    assert_true(full >= count * 9 / 10);
+    assert_true(worst1 <= 1e-9);
+    assert_true(worst_ns <= 1e-9);
+    assert_true(worst_l3 <= 1e-9);
+}
+
+static void test_priority_sawyer(void **st)
+{
+    hpfc_chain c;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&c), HPFC_OK);
+    check_priority(&c, 0, 2000, 1);
+    check_priority(&c, 1, 2000, 2);
+}
+
+static void test_priority_panda_iiwa(void **st)
+{
+    hpfc_chain c;
+    (void)st;
+    assert_int_equal(hpfc_robot_panda(&c), HPFC_OK);
+    check_priority(&c, 1, 1000, 3);
+    assert_int_equal(hpfc_robot_iiwa14(&c), HPFC_OK);
+    check_priority(&c, 0, 1000, 4);
+}
+
+/* A 6-joint arm (the iiwa with joint 3 locked at zero, folded into the origins) has
+ * no level 3. */
+static void make_six_joint(hpfc_chain *c6)
+{
+    hpfc_chain c7;
+    int i, j;
+    assert_int_equal(hpfc_robot_iiwa14(&c7), HPFC_OK);
+    memset(c6, 0, sizeof *c6);
+    *c6 = c7;
+    c6->n = 6;
+    for (i = 0, j = 0; i < 7; ++i) {
+        if (i == 2) continue;
+        c6->joint[j] = c7.joint[i];
+        if (i == 3) {
+            /* origin_3 * origin_4 with q3 = 0, as xyz/rpy */
+            hpfc_pose T;
+            hpfc_pose_mul(&c7.origin[2], &c7.origin[3], &T);
+            c6->joint[j].xyz[0] = T.p[0];
+            c6->joint[j].xyz[1] = T.p[1];
+            c6->joint[j].xyz[2] = T.p[2];
+            /* rpy of T.R: R = Rz(y) Ry(p) Rx(r) */
+            c6->joint[j].rpy[1] = asin(-T.R[2][0]);
+            c6->joint[j].rpy[0] = atan2(T.R[2][1], T.R[2][2]);
+            c6->joint[j].rpy[2] = atan2(T.R[1][0], T.R[0][0]);
+        }
+        ++j;
+    }
+    assert_int_equal(hpfc_chain_init(c6), HPFC_OK);
+    {
+        /* the locked joint must leave the kinematics unchanged */
+        double q7[7] = {0.3, -0.4, 0.0, 1.1, -0.2, 0.7, 0.1}, q6[6] = {0.3, -0.4, 1.1, -0.2, 0.7, 0.1};
+        hpfc_pose a, b;
+        assert_int_equal(hpfc_kin_fk(&c7, q7, &a), HPFC_OK);
+        assert_int_equal(hpfc_kin_fk(c6, q6, &b), HPFC_OK);
+        for (i = 0; i < 3; ++i) assert_true(fabs(a.p[i] - b.p[i]) < 1e-12);
+    }
+}
+
+static void test_priority_six_joints(void **st)
+{
+    hpfc_chain c;
+    (void)st;
+    make_six_joint(&c);
+    check_priority(&c, 0, 1000, 5);
+    check_priority(&c, 1, 1000, 6);
+}
+
+static void test_inactive_inequality_uses_no_rank(void **st)
+{
+    hpfc_chain chain;
+    hpfc_ctrl c;
+    hpfc_params p;
+    hpfc_input in;
+    hpfc_output o;
+    hpfc_pose tcp;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
+    hpfc_params_default(&p);
+    assert_int_equal(hpfc_init(&c, &chain, &p, NULL), HPFC_OK);
+    memset(&in, 0, sizeof in);
+    memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+    assert_int_equal(hpfc_kin_fk(&chain, in.q, &tcp), HPFC_OK);
+    in.ref.pose = tcp;
+    in.dt = p.Ts;
+    in.wrench[0] = 12.0; in.wrench[1] = -9.0; in.wrench[2] = 15.0; /* Fxy = 15 < 20 */
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_int_equal(o.in_active, 0);
+    assert_true(o.s_in == 0.0);
+    assert_int_equal(o.rows1, 3);
+    assert_int_equal(o.rank1, 3);
+    assert_int_equal(o.rank2, 3);
+    assert_int_equal(o.rank3, 1);   /* 7 - 3 - 3: one joint left for level 3 */
+    assert_true(o.sv1[3] == 0.0);
+    /* active: one more row, one less for level 3 */
+    in.wrench[0] = 18.0; in.wrench[1] = -12.0;   /* Fxy = 21.6 */
+    assert_int_equal(hpfc_reset(&c), HPFC_OK);
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_int_equal(o.in_active, 1);
+    assert_int_equal(o.rows1, 4);
+    assert_int_equal(o.rank1, 4);
+    /* The inequality row takes the tool's lateral motion along the force, which the
+     * x-y tracking of level 2 wanted too: level 2 keeps rank 2, one joint is left. */
+    assert_int_equal(o.rank2, 2);
+    assert_int_equal(o.rank3, 1);
+    assert_true(o.sv1[3] > 0.0);
+    /* exactly at the limit: pos(0) = 1 activates the row */
+    in.wrench[0] = 12.0; in.wrench[1] = -16.0;   /* Fxy = 20 */
+    assert_int_equal(hpfc_reset(&c), HPFC_OK);
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_true(fabs(o.phi_in) < 1e-12);
+    assert_int_equal(o.rows1, 4);
+}
+
+static void test_rank_loss_at_singularity(void **st)
+{
+    /* Panda at q = 0: joints 1, 3, 5, 7 turn about the vertical and 2, 4, 6 about the
+     * base y axis, so no joint can rotate the tool about tool x: the Ta row of A_1 is
+     * zero and the force constraints cannot be kept. */
+    hpfc_chain chain;
+    hpfc_ctrl c;
+    hpfc_params p;
+    hpfc_input in;
+    hpfc_output o;
+    int i;
+    (void)st;
+    assert_int_equal(hpfc_robot_panda(&chain), HPFC_OK);
+    hpfc_params_default(&p);
+    for (i = 0; i < 7; ++i) p.q0[i] = 0.0;
+    assert_int_equal(hpfc_init(&c, &chain, &p, NULL), HPFC_OK);
+    memset(&in, 0, sizeof in);
+    assert_int_equal(hpfc_kin_fk(&chain, in.q, &in.ref.pose), HPFC_OK);
+    in.dt = p.Ts;
+    in.wrench[2] = 10.0;
+    in.wrench[3] = 0.1;
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_E_RANK_LOSS);
+    assert_int_equal(o.status, HPFC_E_RANK_LOSS);
+    assert_int_equal(o.rows1, 3);
+    assert_true(o.rank1 < 3);
+    print_message("Panda q=0 singular values of A_1: %.3g %.3g %.3g\n", o.sv1[0], o.sv1[1], o.sv1[2]);
+    for (i = 0; i < HPFC_MAX_DOF; ++i) assert_true(o.qdd_c[i] == 0.0);
+    /* Near (not at) the singularity the pseudoinverse cut-off still declares it. */
+    in.q[1] = 0.003; /* s_3 / s_1 = 0.0017, below the 0.01 cut-off */
+    assert_int_equal(hpfc_reset(&c), HPFC_OK);
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_E_RANK_LOSS);
+    /* Away from it, the same arm works. */
+    {
+        const double qn[7] = {0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8};
+        memcpy(in.q, qn, sizeof qn);
+        assert_int_equal(hpfc_kin_fk(&chain, in.q, &in.ref.pose), HPFC_OK);
+        assert_int_equal(hpfc_reset(&c), HPFC_OK);
+        assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+        assert_int_equal(o.rank1, 3);
+    }
+}
+
+static void expect_rejected(hpfc_ctrl *c, const hpfc_input *in, hpfc_status want)
+{
+    hpfc_output o;
+    unsigned long before = c->state.steps;
+    hpfc_state s0 = c->state;
+    int i;
+    memset(&o, 0x7f, sizeof o); /* garbage: the step must overwrite it */
+    assert_int_equal(hpfc_step(c, in, &o), want);
+    assert_int_equal(o.status, want);
+    for (i = 0; i < HPFC_MAX_DOF; ++i) assert_true(o.qdd_c[i] == 0.0);
+    assert_true(c->state.steps == before);
+    assert_memory_equal(&s0, &c->state, sizeof s0); /* state untouched */
+}
+
+static void test_input_errors(void **st)
+{
+    hpfc_chain chain;
+    hpfc_ctrl c;
+    hpfc_params p;
+    hpfc_input in, bad;
+    hpfc_output o;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
+    hpfc_params_default(&p);
+    memset(&c, 0, sizeof c);
+    memset(&in, 0, sizeof in);
+    memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+    assert_int_equal(hpfc_kin_fk(&chain, in.q, &in.ref.pose), HPFC_OK);
+    in.dt = p.Ts;
+    in.wrench[2] = 15.0;
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_E_NOT_INIT);
+    assert_int_equal(hpfc_step(NULL, &in, &o), HPFC_E_NULL);
+    assert_int_equal(hpfc_step(&c, &in, NULL), HPFC_E_NULL);
+    assert_int_equal(hpfc_init(&c, &chain, &p, NULL), HPFC_OK);
+    assert_int_equal(hpfc_step(&c, NULL, &o), HPFC_E_NULL);
+    for (int k = 0; k < HPFC_MAX_DOF; ++k) assert_true(o.qdd_c[k] == 0.0);
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+
+    bad = in; bad.q[3] = NAN;            expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.qd[6] = INFINITY;      expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.wrench[4] = NAN;       expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.ref.pose.p[1] = -INFINITY; expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.ref.pose.R[2][2] = NAN; expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.ref.flags = HPFC_REF_HAS_TWIST; bad.ref.twist[0] = NAN;
+    expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.ref.flags = HPFC_REF_HAS_ACCEL; bad.ref.accel[5] = INFINITY;
+    expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.dt = NAN;              expect_rejected(&c, &bad, HPFC_E_NONFINITE);
+    bad = in; bad.dt = 0.0;              expect_rejected(&c, &bad, HPFC_E_RANGE);
+    bad = in; bad.dt = -0.02;            expect_rejected(&c, &bad, HPFC_E_RANGE);
+    bad = in; bad.dt = 20.0;             expect_rejected(&c, &bad, HPFC_E_RANGE); /* ms, not s */
+    bad = in; bad.q[0] = 3.0503 + 0.25;  expect_rejected(&c, &bad, HPFC_E_RANGE);
+    bad = in; bad.qd[1] = 3.0;           expect_rejected(&c, &bad, HPFC_E_RANGE);
+    bad = in; bad.ref.pose.R[0][0] *= 2.0; expect_rejected(&c, &bad, HPFC_E_RANGE);
+    /* and the controller still runs normally afterwards */
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_int_equal((int)c.state.steps, 2);
+}
+
+static void test_first_step_and_rates(void **st)
+{
+    /* First period: dF = 0 so phi = sigma; second: dF = (F - F_prev)/dt exactly
+     * (filter off), phi = sigma + K dsigma, torques in N mm. */
+    hpfc_chain chain;
+    hpfc_ctrl c;
+    hpfc_params p;
+    hpfc_input in;
+    hpfc_output o;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
+    hpfc_params_default(&p);
+    p.wc_hz = 0.0;
+    assert_int_equal(hpfc_init(&c, &chain, &p, NULL), HPFC_OK);
+    memset(&in, 0, sizeof in);
+    memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+    assert_int_equal(hpfc_kin_fk(&chain, in.q, &in.ref.pose), HPFC_OK);
+    in.dt = 0.02;
+    in.wrench[2] = 10.0; in.wrench[3] = 0.05; in.wrench[0] = 3.0; in.wrench[1] = 4.0;
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_true(fabs(o.sigma_eq[0] + 5.0) < 1e-12);
+    assert_true(fabs(o.sigma_eq[1] - 50.0) < 1e-9);   /* 0.05 N m = 50 N mm */
+    assert_true(o.phi_eq[0] == o.sigma_eq[0]);
+    assert_true(fabs(o.sigma_in - (5.0 - 20.0)) < 1e-12);
+    in.wrench[2] = 11.0; in.wrench[3] = 0.06; in.wrench[0] = 6.0; in.wrench[1] = 8.0;
+    in.dt = 0.025;
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_true(fabs(o.dsigma_eq[0] - 40.0) < 1e-9);        /* 1 N / 0.025 s */
+    assert_true(fabs(o.dsigma_eq[1] - 400.0) < 1e-6);       /* 10 N mm / 0.025 s */
+    assert_true(fabs(o.phi_eq[0] - (-4.0 + 0.15 * 40.0)) < 1e-9);
+    /* d|Fxy|/dt from (Fx dFx + Fy dFy)/|Fxy| = (6*120 + 8*160)/10 = 200 N/s */
+    assert_true(fabs(o.phi_in - (10.0 - 20.0 + 0.15 * 200.0)) < 1e-9);
+    assert_int_equal(o.in_active, 1);
+    /* the filter at 73 Hz and dt = 20 ms passes 1 - exp(-2 pi 73 0.02) of a step */
+    p.wc_hz = 73.0;
+    assert_int_equal(hpfc_set_params(&c, &p, NULL), HPFC_OK);
+    in.wrench[2] = 21.0; in.dt = 0.02;
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_true(fabs(o.wrench_f[2] - (11.0 + 10.0 * (1.0 - exp(-2.0 * 3.141592653589793 * 73.0 * 0.02)))) < 1e-9);
+}
+
+static void test_super_twisting_state(void **st)
+{
+    hpfc_chain chain;
+    hpfc_ctrl c;
+    hpfc_params p;
+    hpfc_input in;
+    hpfc_output o;
+    int k;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
+    hpfc_params_default(&p);
+    p.eq_mode = HPFC_EQ_SUPER_TWISTING;
+    p.wc_hz = 0.0;
+    assert_int_equal(hpfc_init(&c, &chain, &p, NULL), HPFC_OK);
+    memset(&in, 0, sizeof in);
+    memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+    assert_int_equal(hpfc_kin_fk(&chain, in.q, &in.ref.pose), HPFC_OK);
+    in.dt = 0.02;
+    in.wrench[2] = 19.0;            /* sigma_z = +4 N, constant: phi = 4 */
+    in.wrench[3] = -0.001;          /* sigma_a = -1 N mm */
+    for (k = 0; k < 10; ++k) assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_true(fabs(c.state.st_int[0] - 0.2) < 1e-12);
+    assert_true(fabs(c.state.st_int[1] + 0.2) < 1e-12);
+    assert_true(fabs(o.s_eq[0] - (2.0 + p.K_st[0] * 0.2)) < 1e-12);
+    for (k = 0; k < 500; ++k) assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+    assert_true(fabs(c.state.st_int[0] - p.st_int_max) < 1e-12);   /* anti-wind-up */
+    assert_int_equal(hpfc_reset(&c), HPFC_OK);
+    assert_true(c.state.st_int[0] == 0.0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_priority_sawyer),
+        cmocka_unit_test(test_priority_panda_iiwa),
+        cmocka_unit_test(test_priority_six_joints),
+        cmocka_unit_test(test_inactive_inequality_uses_no_rank),
+        cmocka_unit_test(test_rank_loss_at_singularity),
+        cmocka_unit_test(test_input_errors),
+        cmocka_unit_test(test_first_step_and_rates),
+        cmocka_unit_test(test_super_twisting_state),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,130 @@
+/* hpfc_params_default() is Table 2 of the paper, it validates, and the validator names
+ * the first bad field for every kind of bad value. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "hpfc/params.h"
+#include "hpfc/status.h"
+
+static void test_table2(void **st)
+{
+    hpfc_params p;
+    const char *bad = "x";
+    (void)st;
+    hpfc_params_default(&p);
+    assert_int_equal(hpfc_params_validate(&p, 7, &bad), HPFC_OK);
+    assert_null(bad);
+    assert_true(p.Ts == 0.020 && p.wc_hz == 73.0);
+    assert_true(p.Fz_ref == 15.0 && p.Fxy_max == 20.0);
+    assert_true(p.K_eq[0] == 0.15 && p.K_eq[1] == 0.15 && p.K_eq[2] == 0.15 && p.K_in == 0.15);
+    assert_true(p.u_plus == 0.06);
+    assert_true(p.W_eq[0] == 0.33 && p.W_eq[1] == 16.0 && p.W_eq[2] == 16.0 && p.W_in == 1.0);
+    assert_true(p.K_Tv == 5.0 && p.K_Tp == 3.0 && p.u_plus_T == 0.01);
+    assert_true(p.K_3v == 0.5 && p.K_3p == 1.0);
+    assert_true(p.q0[0] == 0.003 && p.q0[1] == -0.577 && p.q0[3] == 2.044 && p.q0[6] == 3.382);
+    assert_true(p.pinv_rtol == 0.01);
+    assert_true(p.track_mask == (HPFC_TRACK_X | HPFC_TRACK_Y | HPFC_TRACK_RZ));
+    assert_true(p.torque_scale == 1000.0);
+    hpfc_params_default(NULL); /* must not crash */
+}
+
+#define BAD(stmt, name)                                                   \
+    do {                                                                  \
+        hpfc_params q;                                                    \
+        const char *f = NULL;                                             \
+        hpfc_params_default(&q);                                          \
+        stmt;                                                             \
+        assert_int_equal(hpfc_params_validate(&q, 7, &f), HPFC_E_PARAM);  \
+        assert_non_null(f);                                               \
+        assert_string_equal(f, name);                                     \
+        checked++;                                                        \
+    } while (0)
+
+static void test_each_bad_field(void **st)
+{
+    int checked = 0;
+    (void)st;
+    BAD(q.Ts = 0.0, "Ts");
+    BAD(q.Ts = NAN, "Ts");
+    BAD(q.Ts = 2.0, "Ts");
+    BAD(q.wc_hz = -1.0, "wc_hz");
+    BAD(q.torque_scale = 0.0, "torque_scale");
+    BAD(q.eq_mode = (hpfc_eq_mode)7, "eq_mode");
+    BAD(q.in_mode = (hpfc_in_mode)-1, "in_mode");
+    BAD(q.Fz_ref = -1.0, "Fz_ref");
+    BAD(q.Fz_ref = INFINITY, "Fz_ref");
+    BAD(q.Fxy_max = 0.0, "Fxy_max");
+    BAD(q.K_eq[1] = 0.0, "K_eq");
+    BAD(q.W_eq[2] = -1.0, "W_eq");
+    BAD(q.Ks_eq[0] = 0.0, "Ks_eq");
+    BAD(q.K_ss[0] = 0.0, "K_ss");
+    BAD(q.K_qc[2] = -1.0, "K_qc");
+    BAD(q.K_st[1] = NAN, "K_st");
+    BAD(q.K_in = 0.0, "K_in");
+    BAD(q.u_plus = 0.0, "u_plus");
+    BAD(q.W_in = 0.0, "W_in");
+    BAD(q.Ks_xy = -4.0, "Ks_xy");
+    BAD(q.K_sp = 0.0, "K_sp");
+    BAD(q.K_t = -1.0, "K_t");
+    BAD(q.st_int_max = -1.0, "st_int_max");
+    BAD(q.Fxy_eps = 0.0, "Fxy_eps");
+    BAD(q.Fxy_eps = 30.0, "Fxy_eps");
+    BAD(q.track_mask = 64u, "track_mask");
+    BAD(q.K_Tv = 0.0, "K_Tv");
+    BAD(q.K_Tp = -1.0, "K_Tp");
+    BAD(q.u_plus_T = -0.1, "u_plus_T");
+    BAD(q.e_pos_max = NAN, "e_pos_max");
+    BAD(q.e_rot_max = -1.0, "e_rot_max");
+    BAD(q.K_3v = -1.0, "K_3v");
+    BAD(q.K_3p = INFINITY, "K_3p");
+    BAD(q.q0[6] = NAN, "q0");
+    BAD(q.pinv_rtol = 1e-16, "pinv_rtol");   /* round-off level: refused */
+    BAD(q.pinv_rtol = 1.0, "pinv_rtol");
+    BAD(q.pinv_atol = -1.0, "pinv_atol");
+    BAD(q.dt_min_ratio = 0.0, "dt_min_ratio");
+    BAD(q.dt_max_ratio = 0.5, "dt_max_ratio");
+    BAD(q.q_margin = -0.1, "q_margin");
+    BAD(q.qd_ratio = 0.5, "qd_ratio");
+    print_message("%d bad parameter values rejected with their field names\n", checked);
+    {
+        hpfc_params q;
+        const char *f = NULL;
+        hpfc_params_default(&q);
+        assert_int_equal(hpfc_params_validate(&q, 0, &f), HPFC_E_PARAM);
+        assert_string_equal(f, "n");
+        assert_int_equal(hpfc_params_validate(&q, 8, &f), HPFC_E_PARAM);
+        q.q0[6] = NAN; /* a 6-joint arm ignores the 7th entry */
+        assert_int_equal(hpfc_params_validate(&q, 6, &f), HPFC_OK);
+        assert_int_equal(hpfc_params_validate(NULL, 6, &f), HPFC_E_NULL);
+        assert_int_equal(hpfc_params_validate(&q, 6, NULL), HPFC_OK);
+    }
+}
+
+static void test_status_strings(void **st)
+{
+    int i;
+    (void)st;
+    for (i = 0; i < HPFC_STATUS_COUNT; ++i) {
+        const char *s = hpfc_status_str((hpfc_status)i);
+        assert_non_null(s);
+        assert_true(strlen(s) > 1);
+        assert_string_not_equal(s, "unknown status");
+    }
+    assert_string_equal(hpfc_status_str((hpfc_status)999), "unknown status");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_table2),
+        cmocka_unit_test(test_each_bad_field),
+        cmocka_unit_test(test_status_strings),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

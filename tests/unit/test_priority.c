@@ -1,0 +1,153 @@
+/* The basis form of the task-priority recursion against the textbook form of
+ * ALGORITHM.md section 2 computed with explicit n x n matrices:
+ *   qdd_i = qdd_{i-1} + pinv(A_i N_{i-1}) (b_i - A_i qdd_{i-1})
+ *   N_i   = N_{i-1} (I - pinv(A_i N_{i-1}) A_i N_{i-1})                       */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+
+#include "hpfc/priority.h"
+#include "rng.h"
+
+static void random_task(rng_state *r, int m, int n, int rank, hpfc_mat *A, double *b)
+{
+    hpfc_mat L, R;
+    int i, j;
+    /* rank-deficient tasks as products of random factors */
+    hpfc_mat_zero(&L, m, rank);
+    hpfc_mat_zero(&R, rank, n);
+    for (i = 0; i < m; ++i)
+        for (j = 0; j < rank; ++j) L.a[i][j] = rng_normal(r);
+    for (i = 0; i < rank; ++i)
+        for (j = 0; j < n; ++j) R.a[i][j] = rng_normal(r);
+    assert_int_equal(hpfc_mat_mul(&L, &R, A), HPFC_OK);
+    for (i = 0; i < m; ++i) b[i] = rng_normal(r);
+}
+
+static double max_diff(const hpfc_mat *A, const hpfc_mat *B)
+{
+    double d = 0.0;
+    int i, j;
+    for (i = 0; i < A->rows; ++i)
+        for (j = 0; j < A->cols; ++j) d = fmax(d, fabs(A->a[i][j] - B->a[i][j]));
+    return d;
+}
+
+static void test_against_explicit_recursion(void **st)
+{
+    rng_state r;
+    /* The explicit form multiplies round-off by 1/s_min at every level, so the
+     * comparison is only meaningful where the kept singular values are well above
+     * the cut-off: trials with a kept s < 1e-4 s_max, or a dropped s within reach of
+     * the explicit form's noise, are counted and skipped (the basis form is the one
+     * that stays exact there; that is why hpfc uses it). */
+    hpfc_pinv_tol tol = {1e-8, 1e-8};
+    double worst_q = 0.0, worst_N = 0.0, worst_sym = 0.0;
+    int trial, skipped = 0, compared = 0;
+    (void)st;
+    rng_seed(&r, 7);
+    for (trial = 0; trial < 3000; ++trial) {
+        int n = rng_int(&r, 2, HPFC_MAX_DOF), levels = rng_int(&r, 1, 3), lv, i, j;
+        hpfc_nullspace ns;
+        hpfc_mat N, I, Ntmp, M, X, XM, IX, Nb;
+        hpfc_svd sv;
+        double qdd[HPFC_MAX_DOF] = {0}, qref[HPFC_MAX_DOF] = {0};
+        int ambiguous = 0;
+        assert_int_equal(hpfc_nullspace_init(&ns, n), HPFC_OK);
+        assert_int_equal(hpfc_mat_identity(&N, n), HPFC_OK);
+        assert_int_equal(hpfc_mat_identity(&I, n), HPFC_OK);
+        for (lv = 0; lv < levels; ++lv) {
+            int m = rng_int(&r, 1, n), rk = rng_int(&r, 1, m), kept;
+            hpfc_mat A;
+            double b[HPFC_MAT_MAX], res[HPFC_MAT_MAX], dq[HPFC_MAX_DOF];
+            random_task(&r, m, n, rk, &A, b);
+            assert_int_equal(hpfc_task_add(&ns, &A, b, &tol, qdd, &M, &sv, &kept), HPFC_OK);
+            for (i = 0; i < sv.k; ++i) {
+                if (i < kept && sv.s[i] < 1e-4 * sv.s[0]) ambiguous = 1;
+                if (i >= kept && sv.s[i] > 1e-14) ambiguous = 1;
+            }
+            /* explicit */
+            assert_int_equal(hpfc_mat_mul(&A, &N, &M), HPFC_OK);
+            assert_int_equal(hpfc_pinv(&M, &tol, &X, NULL, NULL), HPFC_OK);
+            assert_int_equal(hpfc_mat_vec(&A, qref, res), HPFC_OK);
+            for (i = 0; i < m; ++i) res[i] = b[i] - res[i];
+            assert_int_equal(hpfc_mat_vec(&X, res, dq), HPFC_OK);
+            for (i = 0; i < n; ++i) qref[i] += dq[i];
+            assert_int_equal(hpfc_mat_mul(&X, &M, &XM), HPFC_OK);
+            IX = I;
+            for (i = 0; i < n; ++i)
+                for (j = 0; j < n; ++j) IX.a[i][j] -= XM.a[i][j];
+            assert_int_equal(hpfc_mat_mul(&N, &IX, &Ntmp), HPFC_OK);
+            N = Ntmp;
+        }
+        assert_int_equal(hpfc_nullspace_matrix(&ns, &Nb), HPFC_OK);
+        if (ambiguous) {
+            skipped++;
+        } else {
+            compared++;
+            for (i = 0; i < n; ++i)
+                worst_q = fmax(worst_q, fabs(qdd[i] - qref[i]) / (1.0 + fabs(qref[i])));
+            worst_N = fmax(worst_N, max_diff(&Nb, &N));
+        }
+        /* N stays a symmetric idempotent projector */
+        assert_int_equal(hpfc_mat_mul(&Nb, &Nb, &Ntmp), HPFC_OK);
+        worst_sym = fmax(worst_sym, max_diff(&Ntmp, &Nb));
+        for (i = 0; i < n; ++i)
+            for (j = 0; j < n; ++j) worst_sym = fmax(worst_sym, fabs(Nb.a[i][j] - Nb.a[j][i]));
+    }
+    print_message("3000 random recursions, %d compared (%d ill-conditioned skipped): worst "
+                  "qdd diff %.2e, worst N diff %.2e, worst |N N - N| or asymmetry %.2e\n",
+                  compared, skipped, worst_q, worst_N, worst_sym);
+    assert_true(skipped < 300);
+    assert_true(worst_q < 1e-8);
+    assert_true(worst_N < 1e-10);
+    assert_true(worst_sym < 1e-12);
+}
+
+static void test_projection_and_errors(void **st)
+{
+    hpfc_nullspace ns;
+    hpfc_mat A, M;
+    hpfc_svd sv;
+    hpfc_pinv_tol tol = {0.01, 1e-9};
+    double b[3] = {1, 2, 3}, qdd[HPFC_MAX_DOF] = {0}, x[7] = {1, 1, 1, 1, 1, 1, 1};
+    int kept, i;
+    (void)st;
+    assert_int_equal(hpfc_nullspace_init(&ns, 0), HPFC_E_DIM);
+    assert_int_equal(hpfc_nullspace_init(&ns, HPFC_MAX_DOF + 1), HPFC_E_DIM);
+    assert_int_equal(hpfc_nullspace_init(&ns, 7), HPFC_OK);
+    /* selecting joints 0..2 leaves joints 3..6 free */
+    hpfc_mat_zero(&A, 3, 7);
+    for (i = 0; i < 3; ++i) A.a[i][i] = 2.0;
+    assert_int_equal(hpfc_task_add(&ns, &A, b, &tol, qdd, &M, &sv, &kept), HPFC_OK);
+    assert_int_equal(kept, 3);
+    assert_true(fabs(qdd[0] - 0.5) < 1e-15 && fabs(qdd[2] - 1.5) < 1e-15);
+    hpfc_nullspace_project(&ns, x, x);
+    for (i = 0; i < 3; ++i) assert_true(fabs(x[i]) < 1e-15);
+    for (i = 3; i < 7; ++i) assert_true(fabs(x[i] - 1.0) < 1e-15);
+    /* the same task again finds nothing left to use: rank 0, qdd unchanged */
+    assert_int_equal(hpfc_task_add(&ns, &A, b, &tol, qdd, &M, &sv, &kept), HPFC_OK);
+    assert_int_equal(kept, 0);
+    assert_true(fabs(qdd[1] - 1.0) < 1e-15);
+    /* wrong column count, NULL, non-finite */
+    A.cols = 6;
+    assert_int_equal(hpfc_task_add(&ns, &A, b, &tol, qdd, &M, &sv, &kept), HPFC_E_DIM);
+    A.cols = 7;
+    assert_int_equal(hpfc_task_add(&ns, NULL, b, &tol, qdd, &M, &sv, &kept), HPFC_E_NULL);
+    A.a[1][5] = NAN;
+    assert_int_equal(hpfc_task_add(&ns, &A, b, &tol, qdd, &M, &sv, &kept), HPFC_E_NONFINITE);
+    assert_true(fabs(qdd[1] - 1.0) < 1e-15);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_against_explicit_recursion),
+        cmocka_unit_test(test_projection_and_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
