@@ -1,0 +1,31 @@
+#!/bin/sh
+# Installs the Debian packages a make target needs, when run as root; otherwise prints
+# the exact apt-get line. Usage: tools/deps.sh build|test
+set -eu
+what=${1:-build}
+pkgs_build="gcc make libc6-dev"
+pkgs_test="$pkgs_build libcmocka-dev liblapack-dev libblas-dev"
+case "$what" in
+  build) want=$pkgs_build ;;
+  test)  want=$pkgs_test ;;
+  *) echo "deps.sh: unknown set '$what' (build|test)" >&2; exit 2 ;;
+esac
+missing=""
+for p in $want; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing="$missing $p"
+  fi
+done
+[ -z "$missing" ] && exit 0
+if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+  echo "deps.sh: installing$missing"
+  export DEBIAN_FRONTEND=noninteractive
+  # A fresh machine has no package lists yet; update once, then install.
+  apt-get update -qq || { echo "deps.sh: apt-get update failed" >&2; exit 1; }
+  apt-get install -y -qq --no-install-recommends $missing >/dev/null ||
+    { echo "deps.sh: apt-get install$missing failed" >&2; exit 1; }
+else
+  echo "deps.sh: missing packages:$missing" >&2
+  echo "run as root:  apt-get update && apt-get install -y$missing" >&2
+  exit 1
+fi
