@@ -12,7 +12,8 @@ if [ -n "$bad" ]; then
 else
   echo "check-static: $lib references no heap, stdio or process-exit symbols"
 fi
-und=$($nm -u "$lib" | awk '{print $NF}' | sort -u | tr '\n' ' ')
+def=$($nm -g --defined-only "$lib" 2>/dev/null | awk 'NF==3 {print $3}' | sort -u)
+und=$($nm -u "$lib" | awk 'NF>=2 {print $NF}' | sort -u | grep -vxF "$def" | tr '\n' ' ')
 echo "check-static: external symbols used by the core: $und"
 res=$(awk -f tools/stack_depth.awk -v root=hpfc_step "$objdir"/*.ci)
 echo "check-static: $res"
