@@ -35,11 +35,22 @@ SIMC_OBJ  := $(patsubst sim/common/%.c,$(BUILD)/obj/sim/common/%.o,$(SIMC_SRC))
 LAPACK_LIBS := -llapack -lblas
 TEST_LIBS   := -lcmocka -lm
 
+# Simulated plants (ODE, SUNDIALS CVODE + libccd): only sim binaries and sim tests
+# link them; the core never does.
+SIMP_SRC  := $(wildcard sim/plants/*.c)
+SIMP_OBJ  := $(patsubst sim/plants/%.c,$(BUILD)/obj/sim/plants/%.o,$(SIMP_SRC))
+SIMA_SRC  := $(wildcard sim/app/*.c)
+SIMA_OBJ  := $(patsubst sim/app/%.c,$(BUILD)/obj/sim/app/%.o,$(SIMA_SRC))
+SIM_LIBS  := -lode -lccd -lsundials_cvode -lsundials_nvecserial -lsundials_sunlinsoldense \
+             -lsundials_sunmatrixdense -lm
+SIMT_SRC  := $(wildcard tests/sim/test_*.c)
+SIMT_BIN  := $(patsubst tests/sim/%.c,$(BUILD)/tests/sim_%,$(SIMT_SRC))
+
 TOOLS := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
 
 .PHONY: all lib test demo install clean help deps deps-test check-static tools
 # Support objects are shared by every test binary: keep them between links.
-.SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ)
+.SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ)
 all: lib tools
 
 lib: $(LIB)
@@ -70,7 +81,23 @@ $(BUILD)/obj/sim/common/%.o: sim/common/%.c $(wildcard include/hpfc/*.h sim/comm
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Isim/common $(HOST_CFLAGS) -c $< -o $@
 
+$(BUILD)/obj/sim/plants/%.o: sim/plants/%.c $(wildcard include/hpfc/*.h sim/common/*.h sim/plants/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/plants $(HOST_CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/sim/app/%.o: sim/app/%.c $(wildcard include/hpfc/*.h sim/common/*.h sim/app/*.h tools/replay/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay $(HOST_CFLAGS) -c $< -o $@
+
+$(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(wildcard tests/support/*.h sim/common/*.h sim/app/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common -Isim/plants -Isim/app -Itools/replay $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(SIMA_EXTRA) $(LIB) $(SIM_LIBS) $(TEST_LIBS) -o $@
+
 $(BUILD)/tests/test_pinv: LDLIBS_EXTRA := $(LAPACK_LIBS)
+# The replay tool's parsers are host code outside the library; $(LIB) again after them.
+$(BUILD)/tests/test_replay_io: LDLIBS_EXTRA := tools/replay/csv.c tools/replay/params_file.c $(LIB) -lm
+$(BUILD)/tests/test_replay_io: CPPFLAGS_CORE += -Itools/replay
+$(BUILD)/tests/test_replay_io: $(wildcard tools/replay/*.c tools/replay/*.h)
 $(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(wildcard tests/support/*.h sim/common/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
@@ -95,9 +122,9 @@ test: deps-test
 	@$(MAKE) --no-print-directory test-run
 
 .PHONY: test-run
-test-run: $(LIB) $(TEST_BIN) $(TOOLS)
+test-run: $(LIB) $(TEST_BIN) $(SIMT_BIN) $(TOOLS)
 	@$(MAKE) --no-print-directory check-static
-	@sh tools/run_tests.sh $(BUILD) $(TEST_BIN)
+	@sh tools/run_tests.sh $(BUILD) $(TEST_BIN) $(SIMT_BIN)
 
 # The core must never allocate or do I/O, and hpfc_step's stack must stay bounded.
 STACK_BOUND ?= 8192

@@ -1,14 +1,17 @@
 #!/bin/sh
 # Installs the Debian packages a make target needs, when run as root; otherwise prints
-# the exact apt-get line. Usage: tools/deps.sh build|test
+# the exact apt-get line. Usage: tools/deps.sh build|sim|test
 set -eu
 what=${1:-build}
 pkgs_build="gcc make libc6-dev"
-pkgs_test="$pkgs_build libcmocka-dev liblapack-dev libblas-dev"
+# The simulated plants and the demo's plots.
+pkgs_sim="$pkgs_build libode-dev libsundials-dev libccd-dev gnuplot-nox"
+pkgs_test="$pkgs_sim libcmocka-dev liblapack-dev libblas-dev"
 case "$what" in
   build) want=$pkgs_build ;;
+  sim)   want=$pkgs_sim ;;
   test)  want=$pkgs_test ;;
-  *) echo "deps.sh: unknown set '$what' (build|test)" >&2; exit 2 ;;
+  *) echo "deps.sh: unknown set '$what' (build|sim|test)" >&2; exit 2 ;;
 esac
 missing=""
 for p in $want; do
