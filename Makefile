@@ -46,12 +46,18 @@ SIM_LIBS  := -lode -lccd -lsundials_cvode -lsundials_nvecserial -lsundials_sunli
 SIMT_SRC  := $(wildcard tests/sim/test_*.c)
 SIMT_BIN  := $(patsubst tests/sim/%.c,$(BUILD)/tests/sim_%,$(SIMT_SRC))
 
-TOOLS := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
+# The parameter-file reader is shared by hpfc-replay and hpfc-sim.
+PFILE_OBJ := $(BUILD)/obj/tools/replay/params_file.o $(BUILD)/obj/tools/replay/csv.o
+SIMA_EXTRA := $(PFILE_OBJ)
 
-.PHONY: all lib test demo install clean help deps deps-test check-static tools
+# Host tools that need only the library; hpfc-sim also needs the simulator packages.
+TOOLS_CORE := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
+TOOLS := $(TOOLS_CORE) $(BUILD)/hpfc-sim
+
+.PHONY: all lib test demo compare toy-demo install clean help deps deps-sim deps-test check-static tools
 # Support objects are shared by every test binary: keep them between links.
-.SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ)
-all: lib tools
+.SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ)
+all: lib $(TOOLS_CORE)
 
 lib: $(LIB)
 
@@ -60,7 +66,9 @@ help:
 	@echo "  all      library and host tools (default)"
 	@echo "  lib      $(LIB) from src/ alone"
 	@echo "  test     install test deps if root, build and run every test, static checks"
-	@echo "  demo     closed loop on the built-in toy plant, prints metrics"
+	@echo "  demo     E1 (circle + obstacle) on the ODE plant: log, metrics, plots in results/"
+	@echo "  compare  all ten commutation variants on E1, both plants: results/compare.md"
+	@echo "  toy-demo the ten variants on the ideal toy plant (no simulator needed)"
 	@echo "  install  headers and library into \$$(DESTDIR)\$$(PREFIX)"
 	@echo "  clean    remove $(BUILD)/"
 	@echo "variables: CC CFLAGS CROSS_COMPILE PREFIX DESTDIR BUILD"
@@ -106,6 +114,14 @@ $(BUILD)/hpfc-replay: tools/replay/replay.c $(wildcard tools/replay/*.c tools/re
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Itools/replay $(HOST_CFLAGS) $(filter %.c,$^) $(LIB) -lm -o $@
 
+$(BUILD)/obj/tools/replay/%.o: tools/replay/%.c $(wildcard include/hpfc/*.h tools/replay/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Itools/replay $(HOST_CFLAGS) -c $< -o $@
+
+$(BUILD)/hpfc-sim: sim/hpfc_sim.c $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay $(HOST_CFLAGS) $< $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(LIB) $(SIM_LIBS) -o $@
+
 $(BUILD)/hpfc-toy-demo: sim/toy_demo.c $(SIMC_OBJ) $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Isim/common $(HOST_CFLAGS) $< $(SIMC_OBJ) $(LIB) -lm -o $@
@@ -131,9 +147,20 @@ STACK_BOUND ?= 8192
 check-static: $(LIB)
 	@sh tools/check_static.sh $(NM) $(LIB) $(BUILD)/obj/src $(STACK_BOUND)
 
-demo: deps
+demo: deps-sim
+	@$(MAKE) --no-print-directory $(BUILD)/hpfc-sim
+	@sh tools/demo.sh $(BUILD) results/e1_ode_tanh_tanhp
+
+compare: deps-sim
+	@$(MAKE) --no-print-directory $(BUILD)/hpfc-sim
+	@sh tools/compare.sh $(BUILD) results/compare.md
+
+toy-demo: deps
 	@$(MAKE) --no-print-directory $(BUILD)/hpfc-toy-demo
 	$(BUILD)/hpfc-toy-demo
+
+deps-sim:
+	@sh tools/deps.sh sim
 
 install: $(LIB)
 	install -d $(DESTDIR)$(PREFIX)/include/hpfc $(DESTDIR)$(PREFIX)/lib

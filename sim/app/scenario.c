@@ -1,0 +1,435 @@
+/* Scenario file reader: every key is typed and checked; an unknown section or key, a
+ * bad number or a wrong count is an error naming the file and line. Positions in files
+ * are in the work frame (origin at the TCP at q0, base axes) and stored in base frame. */
+#include "scenario.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "params_file.h"
+
+static const double paper_q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
+
+static void msg(char *err, size_t n, const char *fmt, ...)
+{
+    va_list ap;
+    if (err == NULL || n == 0) return;
+    va_start(ap, fmt);
+    vsnprintf(err, n, fmt, ap);
+    va_end(ap);
+}
+
+int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
+{
+    hpfc_chain c;
+    hpfc_pose tcp;
+    int i;
+    memset(s, 0, sizeof *s);
+    snprintf(s->name, sizeof s->name, "default");
+    s->plant = SIM_PLANT_ODE;
+    s->duration = 50.0;
+    s->plant_dt = 0.001;
+    s->seed = 1;
+    for (i = 0; i < 7; ++i) s->q0[i] = paper_q0[i];
+    s->bias_time = 0.1;
+    hpfc_params_default(&s->params);
+    s->ref = SIM_REF_CIRCLE;
+    s->ref_radius = 0.080;
+    s->ref_period = 10.0;
+    s->ref_phase = 3.14159265358979323846; /* start at the circle's -x point */
+    s->ref_yaw = NAN;
+    if (hpfc_robot_sawyer(&c) != HPFC_OK || hpfc_kin_fk(&c, s->q0, &tcp) != HPFC_OK) {
+        msg(err, errlen, "internal: Sawyer model failed");
+        return -1;
+    }
+    for (i = 0; i < 3; ++i) s->tcp0[i] = tcp.p[i];
+    sim_scene_default(&s->scene, &tcp);
+    sim_sensor_default(&s->sensor);
+    s->Fz_stop = 100.0;
+    s->Fxy_stop = 50.0;
+    return 0;
+}
+
+/* ---- value parsers ---- */
+
+static int parse_numbers(const char *v, double *out, int want, char *err, size_t errlen)
+{
+    const char *p = v;
+    int k = 0;
+    while (*p) {
+        char *end;
+        double x;
+        while (*p == ' ' || *p == '\t' || *p == ',') ++p;
+        if (!*p) break;
+        if (k == want) {
+            msg(err, errlen, "expected %d number%s, got more: '%s'", want, want > 1 ? "s" : "", v);
+            return -1;
+        }
+        errno = 0;
+        x = strtod(p, &end);
+        if (end == p || (*end && *end != ' ' && *end != '\t' && *end != ',')) {
+            msg(err, errlen, "not a number: '%s'", v);
+            return -1;
+        }
+        if (errno == ERANGE || !isfinite(x)) {
+            msg(err, errlen, "number out of range: '%s'", v);
+            return -1;
+        }
+        out[k++] = x;
+        p = end;
+    }
+    if (k != want) {
+        msg(err, errlen, "expected %d number%s, got %d: '%s'", want, want > 1 ? "s" : "", k, v);
+        return -1;
+    }
+    return 0;
+}
+
+static int num1(const char *v, double *x, double lo, double hi, char *err, size_t errlen)
+{
+    if (parse_numbers(v, x, 1, err, errlen)) return -1;
+    if (*x < lo || *x > hi) {
+        msg(err, errlen, "value %g outside [%g, %g]", *x, lo, hi);
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- sections ---- */
+
+static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v, char *err,
+                    size_t errlen)
+{
+    double x[7];
+    int i;
+    if (!strcmp(key, "center")) {
+        if (parse_numbers(v, x, 3, err, errlen)) return -1;
+        for (i = 0; i < 3; ++i) b->center[i] = s->tcp0[i] + x[i];
+        return 0;
+    }
+    if (!strcmp(key, "rpy")) return parse_numbers(v, b->rpy, 3, err, errlen);
+    if (!strcmp(key, "size")) {
+        if (parse_numbers(v, x, 3, err, errlen)) return -1;
+        for (i = 0; i < 3; ++i)
+            if (x[i] <= 0.0) {
+                msg(err, errlen, "size must be positive");
+                return -1;
+            }
+        memcpy(b->size, x, sizeof b->size);
+        return 0;
+    }
+    if (!strcmp(key, "k")) return num1(v, &b->k, 1.0, 1e8, err, errlen);
+    if (!strcmp(key, "d")) return num1(v, &b->d, 0.0, 1e6, err, errlen);
+    if (!strcmp(key, "k_rot")) return num1(v, &b->k_rot, 0.0, 1e6, err, errlen);
+    if (!strcmp(key, "d_rot")) return num1(v, &b->d_rot, 0.0, 1e4, err, errlen);
+    if (!strcmp(key, "mu")) return num1(v, &b->mu, 0.0, 5.0, err, errlen);
+    if (!strcmp(key, "t_on")) return num1(v, &b->t_on, -1e300, 1e300, err, errlen);
+    if (!strcmp(key, "t_off")) return num1(v, &b->t_off, -1e300, 1e300, err, errlen);
+    if (!strcmp(key, "key")) {
+        /* t dx dy dz rx ry rz */
+        if (parse_numbers(v, x, 7, err, errlen)) return -1;
+        if (x[0] < 0.0) {
+            msg(err, errlen, "keyframe time must be >= 0");
+            return -1;
+        }
+        if (sim_motion_add(&b->motion, x[0], &x[1])) {
+            msg(err, errlen, "too many keyframes (max %d)", SIM_MAX_KEYS);
+            return -1;
+        }
+        return 0;
+    }
+    msg(err, errlen, "unknown key '%s'", key);
+    return -1;
+}
+
+static sim_body *new_obstacle(sim_scenario *s, char *err, size_t errlen)
+{
+    sim_body *b;
+    if (s->scene.nobst >= SIM_MAX_OBST) {
+        msg(err, errlen, "too many obstacles (max %d)", SIM_MAX_OBST);
+        return NULL;
+    }
+    b = &s->scene.obst[s->scene.nobst++];
+    memset(b, 0, sizeof *b);
+    /* a rigid part: stiffness of the same order as the target's */
+    b->size[0] = b->size[1] = 0.05;
+    b->size[2] = 0.06;
+    b->center[0] = s->tcp0[0];
+    b->center[1] = s->tcp0[1];
+    b->center[2] = s->tcp0[2] + 0.5 * b->size[2];
+    b->k = 10000.0;
+    b->d = 50.0;
+    b->mu = 0.2;
+    b->t_on = -1e300;
+    b->t_off = 1e300;
+    return b;
+}
+
+static int set_key(sim_scenario *s, const char *sec, int obst_index, const char *key,
+                   const char *v, char *err, size_t errlen)
+{
+    double x[6];
+    int i;
+    if (!strcmp(sec, "run")) {
+        if (!strcmp(key, "name")) {
+            snprintf(s->name, sizeof s->name, "%s", v);
+            return 0;
+        }
+        if (!strcmp(key, "plant")) {
+            if (!strcmp(v, "ode")) s->plant = SIM_PLANT_ODE;
+            else if (!strcmp(v, "cvode")) s->plant = SIM_PLANT_CVODE;
+            else {
+                msg(err, errlen, "plant must be ode or cvode, not '%s'", v);
+                return -1;
+            }
+            return 0;
+        }
+        if (!strcmp(key, "duration")) return num1(v, &s->duration, 1e-3, 1e6, err, errlen);
+        if (!strcmp(key, "Ts")) return num1(v, &s->params.Ts, 1e-4, 1.0, err, errlen);
+        if (!strcmp(key, "plant_dt")) return num1(v, &s->plant_dt, 1e-5, 0.1, err, errlen);
+        if (!strcmp(key, "bias_time")) return num1(v, &s->bias_time, 0.0, 10.0, err, errlen);
+        if (!strcmp(key, "seed")) {
+            double d;
+            if (num1(v, &d, 0.0, 4294967295.0, err, errlen)) return -1;
+            if (d != floor(d)) {
+                msg(err, errlen, "seed must be a whole number");
+                return -1;
+            }
+            s->seed = (unsigned long long)d;
+            return 0;
+        }
+        if (!strcmp(key, "q0")) return parse_numbers(v, s->q0, 7, err, errlen);
+    } else if (!strcmp(sec, "controller")) {
+        const char *k = key;
+        if (!strcmp(key, "eq")) k = "eq_mode";
+        if (!strcmp(key, "in")) k = "in_mode";
+        return hpfc_params_set_kv(&s->params, 7, k, v, err, errlen);
+    } else if (!strcmp(sec, "reference")) {
+        if (!strcmp(key, "type")) {
+            if (!strcmp(v, "circle")) s->ref = SIM_REF_CIRCLE;
+            else if (!strcmp(v, "fixed")) s->ref = SIM_REF_FIXED;
+            else {
+                msg(err, errlen, "reference type must be circle or fixed, not '%s'", v);
+                return -1;
+            }
+            return 0;
+        }
+        if (!strcmp(key, "radius")) return num1(v, &s->ref_radius, 0.0, 1.0, err, errlen);
+        if (!strcmp(key, "period")) return num1(v, &s->ref_period, 0.1, 1e6, err, errlen);
+        if (!strcmp(key, "phase")) return num1(v, &s->ref_phase, -100.0, 100.0, err, errlen);
+        if (!strcmp(key, "center")) {
+            s->ref_center_set = 1;
+            return parse_numbers(v, s->ref_center, 2, err, errlen);
+        }
+        if (!strcmp(key, "yaw")) {
+            if (!strcmp(v, "initial")) {
+                s->ref_yaw = NAN;
+                return 0;
+            }
+            return num1(v, &s->ref_yaw, -10.0, 10.0, err, errlen);
+        }
+    } else if (!strcmp(sec, "target")) {
+        return set_body(s, &s->scene.target, key, v, err, errlen);
+    } else if (!strcmp(sec, "obstacle")) {
+        if (obst_index < 0 || obst_index >= s->scene.nobst) {
+            msg(err, errlen, "no obstacle %d", obst_index + 1);
+            return -1;
+        }
+        return set_body(s, &s->scene.obst[obst_index], key, v, err, errlen);
+    } else if (!strcmp(sec, "plant")) {
+        if (!strcmp(key, "tool_mass")) return num1(v, &s->scene.tool_mass, 1e-3, 20.0, err, errlen);
+        if (!strcmp(key, "tool_radius")) return num1(v, &s->scene.tool_radius, 1e-3, 0.5, err, errlen);
+        if (!strcmp(key, "tool_length")) return num1(v, &s->scene.tool_length, 1e-3, 0.5, err, errlen);
+        if (!strcmp(key, "gravity")) return num1(v, &s->scene.gravity, 0.0, 20.0, err, errlen);
+        if (!strcmp(key, "servo_tau")) return num1(v, &s->scene.servo_tau, 1e-4, 1.0, err, errlen);
+        if (!strcmp(key, "dist_amp")) return num1(v, &s->scene.dist_amp, 0.0, 100.0, err, errlen);
+        if (!strcmp(key, "dist_freq")) return num1(v, &s->scene.dist_freq, 0.0, 100.0, err, errlen);
+        if (!strcmp(key, "v_slip")) return num1(v, &s->scene.v_slip, 1e-6, 1.0, err, errlen);
+    } else if (!strcmp(sec, "sensor")) {
+        if (!strcmp(key, "noise_F") || !strcmp(key, "noise_T") || !strcmp(key, "resolution_F") ||
+            !strcmp(key, "resolution_T")) {
+            double d;
+            double *arr = key[0] == 'n' ? s->sensor.noise : s->sensor.resolution;
+            int off = key[strlen(key) - 1] == 'F' ? 0 : 3;
+            if (num1(v, &d, 0.0, 100.0, err, errlen)) return -1;
+            for (i = 0; i < 3; ++i) arr[off + i] = d;
+            return 0;
+        }
+        if (!strcmp(key, "bias")) return parse_numbers(v, s->sensor.bias, 6, err, errlen);
+        if (!strcmp(key, "range")) {
+            if (parse_numbers(v, x, 6, err, errlen)) return -1;
+            for (i = 0; i < 6; ++i) s->sensor.range[i] = x[i];
+            return 0;
+        }
+        if (!strcmp(key, "wc_hz")) return num1(v, &s->sensor.wc_hz, 0.0, 1e5, err, errlen);
+    } else if (!strcmp(sec, "metrics")) {
+        if (!strcmp(key, "obstacle_area")) {
+            double *a;
+            if (parse_numbers(v, x, 4, err, errlen)) return -1;
+            if (s->n_obst_area >= SIM_MAX_OBST) {
+                msg(err, errlen, "too many obstacle areas (max %d)", SIM_MAX_OBST);
+                return -1;
+            }
+            a = s->obst_area[s->n_obst_area++];
+            a[0] = s->tcp0[0] + fmin(x[0], x[2]);
+            a[1] = s->tcp0[1] + fmin(x[1], x[3]);
+            a[2] = s->tcp0[0] + fmax(x[0], x[2]);
+            a[3] = s->tcp0[1] + fmax(x[1], x[3]);
+            return 0;
+        }
+    } else if (!strcmp(sec, "safety")) {
+        if (!strcmp(key, "Fz_stop")) return num1(v, &s->Fz_stop, 1.0, 1e4, err, errlen);
+        if (!strcmp(key, "Fxy_stop")) return num1(v, &s->Fxy_stop, 1.0, 1e4, err, errlen);
+    } else {
+        msg(err, errlen, "unknown section '%s'", sec);
+        return -1;
+    }
+    msg(err, errlen, "unknown key '%s' in [%s]", key, sec);
+    return -1;
+}
+
+static char *trim(char *p)
+{
+    char *e;
+    while (*p == ' ' || *p == '\t') ++p;
+    e = p + strlen(p);
+    while (e > p && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n')) *--e = 0;
+    return p;
+}
+
+int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errlen)
+{
+    FILE *fp = fopen(path, "r");
+    char line[1024], sec[32] = "";
+    int lineno = 0, obst = -1;
+    char e[256];
+    if (!fp) {
+        msg(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    while (fgets(line, sizeof line, fp)) {
+        char *p, *eq, *hash;
+        ++lineno;
+        if (strlen(line) == sizeof line - 1 && line[sizeof line - 2] != '\n') {
+            msg(err, errlen, "%s:%d: line too long", path, lineno);
+            fclose(fp);
+            return -1;
+        }
+        hash = strchr(line, '#');
+        if (hash) *hash = 0;
+        p = trim(line);
+        if (!*p) continue;
+        if (*p == '[') {
+            char *close = strchr(p, ']');
+            if (!close || close[1] != 0 || close - p - 1 <= 0 || close - p - 1 >= (long)sizeof sec) {
+                msg(err, errlen, "%s:%d: bad section header", path, lineno);
+                fclose(fp);
+                return -1;
+            }
+            *close = 0;
+            snprintf(sec, sizeof sec, "%s", trim(p + 1));
+            if (!strcmp(sec, "obstacle")) {
+                if (!new_obstacle(s, e, sizeof e)) {
+                    msg(err, errlen, "%s:%d: %s", path, lineno, e);
+                    fclose(fp);
+                    return -1;
+                }
+                obst = s->scene.nobst - 1;
+            } else if (strcmp(sec, "run") && strcmp(sec, "controller") && strcmp(sec, "reference") &&
+                       strcmp(sec, "target") && strcmp(sec, "plant") && strcmp(sec, "sensor") &&
+                       strcmp(sec, "metrics") && strcmp(sec, "safety")) {
+                msg(err, errlen, "%s:%d: unknown section [%s]", path, lineno, sec);
+                fclose(fp);
+                return -1;
+            }
+            continue;
+        }
+        eq = strchr(p, '=');
+        if (!eq) {
+            msg(err, errlen, "%s:%d: expected 'key = value'", path, lineno);
+            fclose(fp);
+            return -1;
+        }
+        if (!sec[0]) {
+            msg(err, errlen, "%s:%d: key before any [section]", path, lineno);
+            fclose(fp);
+            return -1;
+        }
+        *eq = 0;
+        if (set_key(s, sec, obst, trim(p), trim(eq + 1), e, sizeof e)) {
+            msg(err, errlen, "%s:%d: %s", path, lineno, e);
+            fclose(fp);
+            return -1;
+        }
+    }
+    if (ferror(fp)) {
+        msg(err, errlen, "%s: read error", path);
+        fclose(fp);
+        return -1;
+    }
+    fclose(fp);
+    return 0;
+}
+
+int sim_scenario_set(sim_scenario *s, const char *assignment, char *err, size_t errlen)
+{
+    char buf[512], *dot, *eq, *sec, *key;
+    int idx = -1;
+    char e[256];
+    if (strlen(assignment) >= sizeof buf) {
+        msg(err, errlen, "--set value too long");
+        return -1;
+    }
+    snprintf(buf, sizeof buf, "%s", assignment);
+    eq = strchr(buf, '=');
+    dot = strchr(buf, '.');
+    if (!eq || !dot || dot > eq) {
+        msg(err, errlen, "--set wants section.key=value, got '%s'", assignment);
+        return -1;
+    }
+    *eq = 0;
+    *dot = 0;
+    sec = trim(buf);
+    key = trim(dot + 1);
+    if (!strncmp(sec, "obstacle", 8) && sec[8]) {
+        char *end;
+        long k = strtol(sec + 8, &end, 10);
+        if (*end || k < 1) {
+            msg(err, errlen, "--set: obstacle index must be 1.., got '%s'", sec);
+            return -1;
+        }
+        idx = (int)k - 1;
+        sec[8] = 0;
+    } else if (!strcmp(sec, "obstacle")) {
+        idx = 0;
+    }
+    if (set_key(s, sec, idx, key, trim(eq + 1), e, sizeof e)) {
+        msg(err, errlen, "--set %s: %s", assignment, e);
+        return -1;
+    }
+    return 0;
+}
+
+int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
+{
+    double ratio;
+    const char *bad = NULL;
+    if (hpfc_params_validate(&s->params, 7, &bad) != HPFC_OK) {
+        msg(err, errlen, "controller parameter '%s' is invalid", bad ? bad : "?");
+        return -1;
+    }
+    ratio = s->params.Ts / s->plant_dt;
+    if (fabs(ratio - floor(ratio + 0.5)) > 1e-9 || ratio < 1.0) {
+        msg(err, errlen, "plant_dt (%g s) must divide Ts (%g s)", s->plant_dt, s->params.Ts);
+        return -1;
+    }
+    if (s->duration < s->params.Ts) {
+        msg(err, errlen, "duration shorter than one period");
+        return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,57 @@
+/* Scenario files for hpfc-sim: a small INI-like format (sections, key = value, #
+ * comments) that sets the plant, the controller parameters, the reference, the target,
+ * obstacles, the sensor and the metrics. Format: docs/scenarios.md. */
+#ifndef HPFC_SIM_SCENARIO_H
+#define HPFC_SIM_SCENARIO_H
+
+#include <stddef.h>
+
+#include "hpfc/hpfc.h"
+#include "scene.h"
+#include "sensor_model.h"
+
+typedef enum { SIM_PLANT_ODE = 0, SIM_PLANT_CVODE = 1 } sim_plant_kind;
+typedef enum { SIM_REF_CIRCLE = 0, SIM_REF_FIXED = 1 } sim_ref_kind;
+
+typedef struct {
+    char name[64];
+    sim_plant_kind plant;
+    double duration;            /**< s */
+    double plant_dt;            /**< plant and sensor step, s */
+    unsigned long long seed;
+    double q0[HPFC_MAX_DOF];    /**< initial joints (the paper's q0) */
+    double bias_time;           /**< software bias: mean sensor reading over this long at
+                                     rest before the controller starts, s */
+    hpfc_params params;         /**< controller (Ts is the control period) */
+    /* reference, in the work frame: origin at the TCP at q0, base axes */
+    sim_ref_kind ref;
+    double ref_radius, ref_period, ref_phase;
+    double ref_center[2];
+    int ref_center_set;
+    double ref_yaw;             /**< rad about base z; NAN: keep the yaw at q0 */
+    /* world */
+    sim_scene scene;            /**< in the base frame once loaded */
+    sim_sensor_cfg sensor;
+    /* metrics */
+    int n_obst_area;
+    double obst_area[SIM_MAX_OBST][4]; /**< x0 y0 x1 y1, base frame: ERT leaves out
+                                            reference samples inside any of them */
+    /* safety stops of the sim loop, as the authors' implementation */
+    double Fz_stop, Fxy_stop;   /**< N */
+    double tcp0[3];             /**< TCP at q0, base frame (the work-frame origin) */
+} sim_scenario;
+
+/** Defaults: E1 on the ODE plant, 50 s, Ts 20 ms, plant 1 ms, the paper's q0 and
+ *  Table 2, circle r 80 mm T 10 s, flat target, no obstacle, Nano25 sensor. */
+int sim_scenario_default(sim_scenario *s, char *err, size_t errlen);
+
+/** Applies a scenario file over s. Returns 0, or -1 with "file:line: message" in err. */
+int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errlen);
+
+/** Applies one "section.key=value" override (as given to --set). */
+int sim_scenario_set(sim_scenario *s, const char *assignment, char *err, size_t errlen);
+
+/** Final checks (controller params valid, positive times, plant_dt divides Ts). */
+int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,292 @@
+/* The sim loop of hpfc-sim (see simloop.h). */
+#include "simloop.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "plant.h"
+#include "sensor_model.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The reference of level 2 at t: the circle (or a fixed point) in the work frame, with
+ * its analytic velocity and acceleration, tool z pointing down. */
+static void reference(const sim_scenario *sc, const hpfc_pose *tcp0, double t, hpfc_ref *ref)
+{
+    double cx, cy, w, a, r = sc->ref_radius;
+    int i;
+    memset(ref, 0, sizeof *ref);
+    if (isnan(sc->ref_yaw)) {
+        memcpy(ref->pose.R, tcp0->R, sizeof ref->pose.R);
+    } else {
+        double c = cos(sc->ref_yaw), s = sin(sc->ref_yaw);
+        /* Rz(yaw) * diag(1, -1, -1): tool x at yaw, tool z down */
+        ref->pose.R[0][0] = c; ref->pose.R[0][1] = s;  ref->pose.R[0][2] = 0.0;
+        ref->pose.R[1][0] = s; ref->pose.R[1][1] = -c; ref->pose.R[1][2] = 0.0;
+        ref->pose.R[2][0] = 0; ref->pose.R[2][1] = 0;  ref->pose.R[2][2] = -1.0;
+    }
+    ref->flags = HPFC_REF_HAS_TWIST | HPFC_REF_HAS_ACCEL;
+    for (i = 0; i < 3; ++i) ref->pose.p[i] = sc->tcp0[i];
+    if (sc->ref == SIM_REF_FIXED || r <= 0.0) return;
+    cx = sc->tcp0[0] + (sc->ref_center_set ? sc->ref_center[0] : -r * cos(sc->ref_phase));
+    cy = sc->tcp0[1] + (sc->ref_center_set ? sc->ref_center[1] : -r * sin(sc->ref_phase));
+    w = 6.283185307179586 / sc->ref_period;
+    a = w * t + sc->ref_phase;
+    ref->pose.p[0] = cx + r * cos(a);
+    ref->pose.p[1] = cy + r * sin(a);
+    ref->twist[0] = -r * w * sin(a);
+    ref->twist[1] = r * w * cos(a);
+    ref->accel[0] = -r * w * w * cos(a);
+    ref->accel[1] = -r * w * w * sin(a);
+}
+
+static int create_plant(const sim_scenario *sc, const hpfc_chain *chain, sim_plant *p)
+{
+    memset(p, 0, sizeof *p);
+    if (sc->plant == SIM_PLANT_CVODE) return sim_plant_cvode_create(p, &sc->scene, chain, sc->q0);
+    return sim_plant_ode_create(p, &sc->scene, chain, sc->q0);
+}
+
+static void log_header(FILE *f, int n)
+{
+    int i;
+    fprintf(f, "t");
+    for (i = 0; i < n; ++i) fprintf(f, ",q%d", i);
+    for (i = 0; i < n; ++i) fprintf(f, ",qd%d", i);
+    fprintf(f, ",Fx,Fy,Fz,Ta,Tb,Tc");
+    fprintf(f, ",ref_x,ref_y,ref_z,ref_rx,ref_ry,ref_rz");
+    fprintf(f, ",ref_vx,ref_vy,ref_vz,ref_wx,ref_wy,ref_wz");
+    fprintf(f, ",ref_ax,ref_ay,ref_az,ref_dwx,ref_dwy,ref_dwz");
+    for (i = 0; i < n; ++i) fprintf(f, ",qdd%d", i);
+    for (i = 0; i < n; ++i) fprintf(f, ",qd_cmd%d", i);
+    fprintf(f, ",raw_Fx,raw_Fy,raw_Fz,raw_Tx,raw_Ty,raw_Tz");
+    fprintf(f, ",fFx,fFy,fFz,fTa,fTb,fTc");
+    fprintf(f, ",sigma_z,sigma_a,sigma_b,phi_z,phi_a,phi_b,sigma_in,phi_in,in_active");
+    fprintf(f, ",tcp_x,tcp_y,tcp_z,tcp_rx,tcp_ry,tcp_rz,true_Fx,true_Fy,true_Fz");
+    fprintf(f, ",target_contact,obstacle_contact,status\n");
+}
+
+static void put6(FILE *f, const double *x)
+{
+    int i;
+    for (i = 0; i < 6; ++i) fprintf(f, ",%.9g", x[i]);
+}
+
+int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char *err,
+            size_t errlen)
+{
+    hpfc_chain chain;
+    static hpfc_ctrl ctrl;
+    sim_plant plant;
+    sim_plant_state ps;
+    sim_sensor sensor;
+    hpfc_sensor_mount mount;
+    hpfc_pose tcp0;
+    metrics mt;
+    double qd_cmd[HPFC_MAX_DOF] = {0}, reading[6] = {0};
+    const hpfc_params *p = &sc->params;
+    const char *bad = NULL;
+    int nsub, k, nsteps, i, n, had_contact = 0, prev_contact = 0;
+    double t0 = now_s(), t = 0.0, progress_next = 0.0;
+
+    memset(r, 0, sizeof *r);
+    r->t_settle = -1.0;
+    if (hpfc_robot_sawyer(&chain) != HPFC_OK) {
+        snprintf(err, errlen, "Sawyer model failed");
+        return -1;
+    }
+    n = chain.n;
+    if (hpfc_kin_fk(&chain, sc->q0, &tcp0) != HPFC_OK) {
+        snprintf(err, errlen, "q0 is not a valid configuration");
+        return -1;
+    }
+    if (hpfc_init(&ctrl, &chain, p, &bad) != HPFC_OK) {
+        snprintf(err, errlen, "controller init failed (parameter %s)", bad ? bad : "?");
+        return -1;
+    }
+    if (create_plant(sc, &chain, &plant) != 0) {
+        snprintf(err, errlen, "plant: %s", plant.err);
+        return -1;
+    }
+    nsub = (int)(p->Ts / sc->plant_dt + 0.5);
+    nsteps = (int)(sc->duration / p->Ts + 0.5);
+    if (metrics_init(&mt, n, p->Ts, (size_t)nsteps + 1)) {
+        plant.destroy(&plant);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    sim_sensor_init(&sensor, &sc->sensor, sc->seed);
+    (void)hpfc_sensor_mount_from_chain(&chain, &mount);
+
+    /* Software bias at rest, as the RDT "set bias" command: averages out the tool's
+     * weight and the sensor's offset before the controller starts. */
+    {
+        int nb = (int)(sc->bias_time / sc->plant_dt + 0.5), j;
+        double acc[6] = {0};
+        for (j = 0; j < nb; ++j) {
+            if (plant.step(&plant, qd_cmd, sc->plant_dt) || plant.read(&plant, &ps)) break;
+            sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
+            for (i = 0; i < 6; ++i) acc[i] += reading[i];
+        }
+        if (nb > 0)
+            for (i = 0; i < 6; ++i) mount.bias[i] = acc[i] / nb;
+    }
+    if (plant.read(&plant, &ps)) {
+        r->end = SIM_END_PLANT;
+        snprintf(r->why, sizeof r->why, "plant: %s", plant.err);
+        goto done;
+    }
+    if (sc->bias_time <= 0.0) sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
+    if (log) log_header(log, n);
+
+    for (k = 0; k < nsteps; ++k) {
+        hpfc_input in;
+        hpfc_output out;
+        hpfc_status st;
+        double Fxy, err_xy, w[3];
+        int use_ert, clamped = 0;
+        t = k * p->Ts;
+        memset(&in, 0, sizeof in);
+        for (i = 0; i < n; ++i) {
+            in.q[i] = ps.q[i];
+            in.qd[i] = ps.qd[i];
+        }
+        st = hpfc_wrench_to_tcp(&mount, reading, in.wrench);
+        reference(sc, &tcp0, t, &in.ref);
+        in.dt = p->Ts;
+        if (st == HPFC_OK) st = hpfc_step(&ctrl, &in, &out);
+        else memset(&out, 0, sizeof out);
+        for (i = 0; i < n; ++i)
+            if (!isfinite(out.qdd_c[i])) r->nonfinite++;
+        if (st != HPFC_OK) {
+            r->end = SIM_END_CONTROLLER;
+            r->ctrl_status = st;
+            snprintf(r->why, sizeof r->why, "controller at t = %.3f s: %s", t, hpfc_status_str(st));
+        }
+        /* The port's integration: velocity command, kept within the joints' limits. */
+        for (i = 0; i < n && st == HPFC_OK; ++i) {
+            double vmax = chain.joint[i].vel_max;
+            qd_cmd[i] += out.qdd_c[i] * p->Ts;
+            if (qd_cmd[i] > vmax) { qd_cmd[i] = vmax; clamped = 1; }
+            if (qd_cmd[i] < -vmax) { qd_cmd[i] = -vmax; clamped = 1; }
+            if (fabs(qd_cmd[i]) > r->max_abs_qd_cmd) r->max_abs_qd_cmd = fabs(qd_cmd[i]);
+        }
+        r->vel_clamps += clamped;
+
+        Fxy = sqrt(in.wrench[0] * in.wrench[0] + in.wrench[1] * in.wrench[1]);
+        err_xy = hypot(in.ref.pose.p[0] - out.tcp.p[0], in.ref.pose.p[1] - out.tcp.p[1]);
+        use_ert = 1;
+        for (i = 0; i < sc->n_obst_area; ++i) {
+            const double *a = sc->obst_area[i];
+            if (in.ref.pose.p[0] >= a[0] && in.ref.pose.p[0] <= a[2] && in.ref.pose.p[1] >= a[1] &&
+                in.ref.pose.p[1] <= a[3])
+                use_ert = 0;
+        }
+        if (st == HPFC_OK) {
+            double phi[METRICS_PHI] = {out.phi_eq[0], out.phi_eq[1], out.phi_eq[2], out.phi_in};
+            double Fz = out.wrench_f[2];
+            if (metrics_push(&mt, out.qdd_c, phi, out.in_active, Fxy, out.sigma_in,
+                             out.sigma_eq[0], out.sigma_eq[1], out.sigma_eq[2], err_xy, use_ert)) {
+                snprintf(err, errlen, "out of memory");
+                plant.destroy(&plant);
+                metrics_free(&mt);
+                return -1;
+            }
+            if (r->t_settle < 0.0 && fabs(Fz - p->Fz_ref) < 1.5) r->t_settle = t;
+            if (r->t_settle >= 0.0 && t >= r->t_settle + 1.0 && fabs(Fz - p->Fz_ref) > r->max_dFz_after)
+                r->max_dFz_after = fabs(Fz - p->Fz_ref);
+            if (t >= 1.0) {
+                double a = fmax(fabs(out.sigma_eq[1]), fabs(out.sigma_eq[2]));
+                if (a > r->max_abs_Tab_after) r->max_abs_Tab_after = a;
+            }
+        }
+        {
+            double tf = hypot(ps.contact_F[0], ps.contact_F[1]);
+            if (tf > r->max_F_xy_true) r->max_F_xy_true = tf;
+        }
+        if (ps.target_contact) had_contact = 1;
+        if (had_contact && prev_contact && !ps.target_contact) r->contact_losses++;
+        prev_contact = ps.target_contact;
+
+        if (log) {
+            fprintf(log, "%.6f", t);
+            for (i = 0; i < n; ++i) fprintf(log, ",%.12g", in.q[i]);
+            for (i = 0; i < n; ++i) fprintf(log, ",%.12g", in.qd[i]);
+            put6(log, in.wrench);
+            hpfc_rot_log((const double(*)[3])in.ref.pose.R, w);
+            fprintf(log, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", in.ref.pose.p[0], in.ref.pose.p[1],
+                    in.ref.pose.p[2], w[0], w[1], w[2]);
+            put6(log, in.ref.twist);
+            put6(log, in.ref.accel);
+            for (i = 0; i < n; ++i) fprintf(log, ",%.9g", out.qdd_c[i]);
+            for (i = 0; i < n; ++i) fprintf(log, ",%.9g", qd_cmd[i]);
+            put6(log, reading);
+            put6(log, out.wrench_f);
+            fprintf(log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d", out.sigma_eq[0],
+                    out.sigma_eq[1], out.sigma_eq[2], out.phi_eq[0], out.phi_eq[1], out.phi_eq[2],
+                    out.sigma_in, out.phi_in, out.in_active);
+            hpfc_rot_log((const double(*)[3])out.tcp.R, w);
+            fprintf(log, ",%.12g,%.12g,%.12g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%d\n", out.tcp.p[0],
+                    out.tcp.p[1], out.tcp.p[2], w[0], w[1], w[2], ps.contact_F[0],
+                    ps.contact_F[1], ps.contact_F[2], ps.target_contact, ps.obstacle_contact, (int)st);
+        }
+        if (st != HPFC_OK) break;
+        if (fabs(in.wrench[2]) > sc->Fz_stop || Fxy > sc->Fxy_stop) {
+            r->end = SIM_END_SAFETY;
+            snprintf(r->why, sizeof r->why, "safety stop at t = %.3f s: Fz %.1f N, Fxy %.1f N", t,
+                     in.wrench[2], Fxy);
+            break;
+        }
+        for (i = 0; i < nsub; ++i) {
+            if (plant.step(&plant, qd_cmd, sc->plant_dt) || plant.read(&plant, &ps)) {
+                r->end = SIM_END_PLANT;
+                snprintf(r->why, sizeof r->why, "plant at t = %.3f s: %s", t, plant.err);
+                break;
+            }
+            sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
+        }
+        if (r->end == SIM_END_PLANT) break;
+        if (progress && t >= progress_next) {
+            fprintf(stderr, "\r%s: t = %6.1f / %.0f s", sc->name, t, sc->duration);
+            progress_next = t + 1.0;
+        }
+    }
+    if (progress) fprintf(stderr, "\n");
+    r->t_end = (k < nsteps ? k : nsteps) * p->Ts;
+done:
+    metrics_finish(&mt, &r->m);
+    metrics_free(&mt);
+    plant.destroy(&plant);
+    r->wall_seconds = now_s() - t0;
+    if (r->end == SIM_END_OK) snprintf(r->why, sizeof r->why, "completed");
+    return 0;
+}
+
+void sim_result_json(FILE *f, const sim_scenario *sc, const sim_result *r)
+{
+    static const char *const ends[] = {"ok", "controller_fault", "safety_stop", "plant_fault"};
+    const metrics_result *m = &r->m;
+    fprintf(f,
+            "{\"scenario\":\"%s\",\"plant\":\"%s\",\"eq\":\"%s\",\"in\":\"%s\",\"seed\":%llu,"
+            "\"TEC\":%.6g,\"MCA\":%.6g,\"CCA\":%.6g,\"CCF\":%.6g,\"E_in_xy\":%.6g,"
+            "\"E_eq_z\":%.6g,\"E_eq_ab\":%.6g,\"ERT\":%.6g,\"max_ERT\":%.6g,"
+            "\"max_F_xy\":%.6g,\"max_F_xy_true\":%.6g,\"max_sigma_in\":%.6g,"
+            "\"active_phases\":%d,\"contact_losses\":%d,\"t_settle\":%.6g,\"max_dFz_after\":%.6g,"
+            "\"max_abs_Tab_after\":%.6g,\"vel_clamps\":%d,\"nonfinite\":%d,"
+            "\"status\":\"%s\",\"controller_status\":\"%s\",\"why\":\"%s\","
+            "\"sim_seconds\":%.6g,\"wall_seconds\":%.6g,\"realtime_factor\":%.6g}\n",
+            sc->name, sc->plant == SIM_PLANT_CVODE ? "cvode" : "ode",
+            hpfc_eq_mode_name(sc->params.eq_mode), hpfc_in_mode_name(sc->params.in_mode), sc->seed,
+            m->TEC, m->MCA, m->CCA, m->CCF, m->E_in_xy, m->E_eq_z, m->E_eq_ab, m->ERT, m->max_ERT,
+            m->max_F_xy, r->max_F_xy_true, m->max_sigma_in, m->active_phases, r->contact_losses,
+            r->t_settle, r->max_dFz_after, r->max_abs_Tab_after, r->vel_clamps, r->nonfinite,
+            ends[r->end], hpfc_status_str(r->ctrl_status), r->why, r->t_end, r->wall_seconds,
+            r->wall_seconds > 0.0 ? r->t_end / r->wall_seconds : 0.0);
+}

@@ -1,0 +1,45 @@
+/* The sim loop: runs a scenario with hpfc_step at Ts and the plant and sensor at the
+ * finer plant step, integrating qdd_c into the joint velocity command as the paper did,
+ * logging every period and computing the metrics. Deterministic for a given seed. */
+#ifndef HPFC_SIM_SIMLOOP_H
+#define HPFC_SIM_SIMLOOP_H
+
+#include <stdio.h>
+
+#include "metrics.h"
+#include "scenario.h"
+
+typedef enum {
+    SIM_END_OK = 0,          /**< ran the whole duration */
+    SIM_END_CONTROLLER = 1,  /**< hpfc_step returned an error (see ctrl_status) */
+    SIM_END_SAFETY = 2,      /**< a force beyond the safety stop (Fz_stop, Fxy_stop) */
+    SIM_END_PLANT = 3        /**< the plant failed */
+} sim_end;
+
+typedef struct {
+    sim_end end;
+    hpfc_status ctrl_status;
+    double t_end;                /**< s of simulated time run */
+    double wall_seconds;
+    metrics_result m;
+    int contact_losses;          /**< target contact lost after the first contact */
+    int vel_clamps;              /**< periods a joint velocity command hit its limit */
+    double max_F_xy_true;        /**< from the plant's true contact force, N */
+    double max_abs_Tab_after;    /**< max |Ta|,|Tb| after the first second, N mm */
+    double t_settle;             /**< first |Fz - Fz_ref| < 1.5 N, s; -1 never */
+    double max_dFz_after;        /**< max |Fz - Fz_ref| from t_settle + 1 s, N */
+    double max_abs_qd_cmd;       /**< rad/s */
+    int nonfinite;               /**< non-finite commands (must be 0) */
+    char why[320];
+} sim_result;
+
+/** Runs sc. log (may be NULL) receives the CSV log; progress != 0 prints a progress
+ *  line on stderr. Returns 0 when the run could be set up (whatever its end), -1 with
+ *  err otherwise. */
+int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char *err,
+            size_t errlen);
+
+/** One JSON object with the metrics and the run's facts, on one line. */
+void sim_result_json(FILE *out, const sim_scenario *sc, const sim_result *r);
+
+#endif

@@ -1,0 +1,69 @@
+/* Sensor model: transducer + noise -> saturation -> quantisation -> digital low-pass,
+ * the order of a strain-gauge sensor's signal chain. */
+#include "sensor_model.h"
+
+#include <math.h>
+#include <string.h>
+
+void sim_sensor_default(sim_sensor_cfg *c)
+{
+    int i;
+    memset(c, 0, sizeof *c);
+    c->rate_hz = 1000.0;
+    for (i = 0; i < 3; ++i) {
+        c->noise[i] = 0.03;
+        c->resolution[i] = 1.0 / 24.0;
+        c->noise[3 + i] = 1.5e-3;
+        c->resolution[3 + i] = 1.0 / 1320.0;
+    }
+    c->range[0] = c->range[1] = 250.0;
+    c->range[2] = 1000.0;
+    c->range[3] = c->range[4] = 6.0;
+    c->range[5] = 3.4;
+    c->wc_hz = 73.0;
+}
+
+static double urand(unsigned long long *s)
+{
+    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return ((double)(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+static double nrand(unsigned long long *s)
+{
+    double u1 = urand(s), u2 = urand(s);
+    return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
+}
+
+void sim_sensor_init(sim_sensor *s, const sim_sensor_cfg *cfg, unsigned long long seed)
+{
+    memset(s, 0, sizeof *s);
+    s->cfg = *cfg;
+    s->rng = seed * 0x2545F4914F6CDD1DULL + 1u;
+}
+
+void sim_sensor_sample(sim_sensor *s, const double w[6], double dt, double out[6])
+{
+    double x[6], a = 1.0;
+    int i, sat = 0;
+    for (i = 0; i < 6; ++i) {
+        double v = w[i] + s->cfg.bias[i];
+        if (s->cfg.noise[i] > 0.0) v += s->cfg.noise[i] * nrand(&s->rng);
+        if (s->cfg.range[i] > 0.0 && fabs(v) > s->cfg.range[i]) {
+            v = v > 0.0 ? s->cfg.range[i] : -s->cfg.range[i];
+            sat = 1;
+        }
+        if (s->cfg.resolution[i] > 0.0) v = s->cfg.resolution[i] * floor(v / s->cfg.resolution[i] + 0.5);
+        x[i] = v;
+    }
+    s->saturated += sat;
+    if (s->cfg.wc_hz > 0.0 && dt > 0.0) a = 1.0 - exp(-6.283185307179586 * s->cfg.wc_hz * dt);
+    for (i = 0; i < 6; ++i) {
+        s->y[i] = s->primed ? s->y[i] + a * (x[i] - s->y[i]) : x[i];
+        out[i] = s->y[i];
+    }
+    s->primed = 1;
+}
