@@ -1,5 +1,5 @@
-/* Metrics of a run. The chattering indices use an in-place radix-2 FFT of each channel
- * (zero-padded to a power of two; amplitudes scaled by the true sample count). */
+/* Metrics of a run. The chattering indices take the exact-length DFT of each channel
+ * at the bins of the 5-25 Hz band (Goertzel), amplitudes scaled as for a sinusoid. */
 #include "metrics.h"
 
 #include <math.h>
@@ -73,74 +73,38 @@ int metrics_push(metrics *m, const double *u, const double phi[METRICS_PHI], int
     return 0;
 }
 
-static void fft(double *re, double *im, size_t n)
-{
-    size_t i, j, len;
-    for (i = 1, j = 0; i < n; ++i) {
-        size_t bit = n >> 1;
-        for (; j & bit; bit >>= 1) j ^= bit;
-        j ^= bit;
-        if (i < j) {
-            double t = re[i]; re[i] = re[j]; re[j] = t;
-            t = im[i]; im[i] = im[j]; im[j] = t;
-        }
-    }
-    for (len = 2; len <= n; len <<= 1) {
-        double ang = -6.283185307179586 / (double)len;
-        double wr = cos(ang), wi = sin(ang);
-        for (i = 0; i < n; i += len) {
-            double cr = 1.0, ci = 0.0;
-            size_t k;
-            for (k = 0; k < len / 2; ++k) {
-                size_t a = i + k, b = i + k + len / 2;
-                double xr = re[b] * cr - im[b] * ci, xi = re[b] * ci + im[b] * cr;
-                double t;
-                re[b] = re[a] - xr; im[b] = im[a] - xi;
-                re[a] += xr; im[a] += xi;
-                t = cr * wr - ci * wi;
-                ci = cr * wi + ci * wr;
-                cr = t;
-            }
-        }
-    }
-}
-
 double metrics_band_amplitude(const double *x, size_t count, int ch, double Ts, double f0,
                               double f1)
 {
-    size_t nfft = 1, k, i;
-    double *re, *im, *acc, sum = 0.0, df;
+    /* Exact-length DFT bins by Goertzel's recurrence, only for the bins inside the band:
+     * zero-padding to a power of two would turn the run's end into a step whose leakage
+     * reads as chattering. */
+    const double N = (double)count, df = 1.0 / (N * Ts);
+    size_t k, i, k0, k1;
+    double sum = 0.0;
     int c, bins = 0;
-    if (count < 2) return 0.0;
-    while (nfft < count) nfft <<= 1;
-    re = malloc(nfft * sizeof *re);
-    im = malloc(nfft * sizeof *im);
-    acc = calloc(nfft / 2 + 1, sizeof *acc);
-    if (!re || !im || !acc) {
-        free(re); free(im); free(acc);
-        return NAN;
-    }
-    for (c = 0; c < ch; ++c) {
-        for (i = 0; i < nfft; ++i) {
-            re[i] = i < count ? x[i * (size_t)ch + (size_t)c] : 0.0;
-            im[i] = 0.0;
-        }
-        fft(re, im, nfft);
-        for (k = 1; k <= nfft / 2; ++k) {
+    if (count < 2 || f1 <= f0) return 0.0;
+    k0 = (size_t)ceil(f0 / df);
+    k1 = (size_t)floor(f1 / df);
+    if (k0 < 1) k0 = 1;
+    if (k1 > count / 2) k1 = count / 2;
+    for (k = k0; k <= k1; ++k) {
+        const double w = 6.283185307179586 * (double)k / N, cw = 2.0 * cos(w);
+        double a2 = 0.0;
+        for (c = 0; c < ch; ++c) {
+            double s1 = 0.0, s2 = 0.0, p;
+            for (i = 0; i < count; ++i) {
+                double s0 = x[i * (size_t)ch + (size_t)c] + cw * s1 - s2;
+                s2 = s1;
+                s1 = s0;
+            }
+            p = s1 * s1 + s2 * s2 - cw * s1 * s2;
             /* single-sided amplitude of a sinusoid: 2 |X| / N */
-            double a = 2.0 * sqrt(re[k] * re[k] + im[k] * im[k]) / (double)count;
-            acc[k] += a * a;
+            a2 += 4.0 * (p > 0.0 ? p : 0.0) / (N * N);
         }
+        sum += sqrt(a2);
+        bins++;
     }
-    df = 1.0 / ((double)nfft * Ts);
-    for (k = 1; k <= nfft / 2; ++k) {
-        double f = (double)k * df;
-        if (f >= f0 && f <= f1) {
-            sum += sqrt(acc[k]);
-            bins++;
-        }
-    }
-    free(re); free(im); free(acc);
     /* (1/(f1-f0)) * integral ||h(F)|| dF, the integral as a sum over bins of width df */
     return bins ? sum * df / (f1 - f0) : 0.0;
 }

@@ -38,7 +38,7 @@ int metrics_push(metrics *m, const double *u, const double phi[METRICS_PHI], int
                  double track_err, int use_for_ert);
 
 /** Final figures: the chattering indices are the mean over 5..25 Hz of the 2-norm over
- *  channels of the single-sided amplitude spectrum (FFT of the whole run). */
+ *  channels of the single-sided amplitude spectrum (DFT of the whole run). */
 void metrics_finish(const metrics *m, metrics_result *r);
 
 /** Mean of the channel-2-norm amplitude spectrum of x (count x ch) over [f0, f1] Hz;

@@ -1,0 +1,124 @@
+/* Scenario files: the shipped ones load and pass their checks; every kind of bad input
+ * is an error that names the file and the line; --set overrides reach every section. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "scenario.h"
+
+static sim_scenario sc;
+static char err[400];
+
+static int load_text(const char *text)
+{
+    FILE *f = fopen("build/tests/scenario_tmp.ini", "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+    return sim_scenario_load(&sc, "build/tests/scenario_tmp.ini", err, sizeof err);
+}
+
+static void test_shipped(void **st)
+{
+    const char *files[] = {"sim/scenarios/e1_circle_obstacle.ini", "sim/scenarios/e2_dynamic.ini",
+                           "sim/scenarios/e3_fast_target.ini"};
+    int i;
+    (void)st;
+    for (i = 0; i < 3; ++i) {
+        assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+        if (sim_scenario_load(&sc, files[i], err, sizeof err)) fail_msg("%s", err);
+        if (sim_scenario_check(&sc, err, sizeof err)) fail_msg("%s", err);
+    }
+    /* e1: one obstacle whose face reaches 10 mm into the tool's path */
+    assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+    assert_int_equal(sim_scenario_load(&sc, files[0], err, sizeof err), 0);
+    assert_int_equal(sc.scene.nobst, 1);
+    {
+        double face = sc.scene.obst[0].center[0] - 0.5 * sc.scene.obst[0].size[0] - sc.tcp0[0];
+        double rim = 2.0 * sc.ref_radius + sc.scene.tool_radius;
+        assert_true(fabs((rim - face) - 0.010) < 1e-9);
+    }
+    assert_int_equal(sc.n_obst_area, 1);
+    assert_int_equal((int)sc.params.eq_mode, HPFC_EQ_TANH);
+    assert_true(sc.duration == 50.0 && sc.params.Ts == 0.02);
+    /* e2 moves its target */
+    assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+    assert_int_equal(sim_scenario_load(&sc, files[1], err, sizeof err), 0);
+    assert_true(sc.scene.target.motion.nkeys >= 10);
+    assert_true(sc.duration >= 250.0);
+}
+
+static void expect_error(const char *text, const char *needle)
+{
+    assert_int_not_equal(load_text(text), 0);
+    if (!strstr(err, needle)) fail_msg("error '%s' does not contain '%s'", err, needle);
+}
+
+static void test_errors(void **st)
+{
+    (void)st;
+    expect_error("[run]\nduration = 5\nbogus = 1\n", "scenario_tmp.ini:3: unknown key 'bogus'");
+    expect_error("[nosuch]\n", "scenario_tmp.ini:1: unknown section");
+    expect_error("[run]\nduration = abc\n", ":2: not a number");
+    expect_error("[run]\nduration = -1\n", ":2: value -1 outside");
+    expect_error("[run]\nduration = nan\n", ":2:");
+    expect_error("duration = 5\n", ":1: key before any [section]");
+    expect_error("[run]\njust words\n", ":2: expected 'key = value'");
+    expect_error("[target]\nsize = 0.1 0.2\n", ":2: expected 3 numbers, got 2");
+    expect_error("[target]\nsize = 0.1 0.2 0.3 0.4\n", ":2: expected 3 numbers, got more");
+    expect_error("[run]\nplant = gazebo\n", ":2: plant must be ode or cvode");
+    expect_error("[controller]\neq = fuzzy\n", ":2:");
+    expect_error("[controller]\nnot_a_param = 1\n", ":2:");
+    expect_error("[run\n", ":1: bad section header");
+    expect_error("[target]\nkey = -1 0 0 0 0 0 0\n", ":2: keyframe time must be >= 0");
+    assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+    assert_int_not_equal(sim_scenario_load(&sc, "no/such/file.ini", err, sizeof err), 0);
+    assert_non_null(strstr(err, "cannot open"));
+    /* plant_dt must divide Ts */
+    assert_int_equal(load_text("[run]\nplant_dt = 0.003\n"), 0);
+    assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    assert_non_null(strstr(err, "must divide"));
+    /* an invalid controller value is caught by the final check with its name */
+    assert_int_equal(load_text("[controller]\nFxy_max = 0\n"), 0);
+    assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    assert_non_null(strstr(err, "Fxy_max"));
+}
+
+static void test_overrides(void **st)
+{
+    (void)st;
+    assert_int_equal(load_text("[obstacle]\nk = 5000\n[obstacle]\nk = 6000\n"), 0);
+    assert_int_equal(sim_scenario_set(&sc, "run.plant=cvode", err, sizeof err), 0);
+    assert_int_equal((int)sc.plant, SIM_PLANT_CVODE);
+    assert_int_equal(sim_scenario_set(&sc, "controller.Fz_ref=12", err, sizeof err), 0);
+    assert_true(sc.params.Fz_ref == 12.0);
+    assert_int_equal(sim_scenario_set(&sc, "controller.eq=sign", err, sizeof err), 0);
+    assert_int_equal((int)sc.params.eq_mode, HPFC_EQ_SIGN);
+    assert_int_equal(sim_scenario_set(&sc, "obstacle2.k=7000", err, sizeof err), 0);
+    assert_true(sc.scene.obst[1].k == 7000.0 && sc.scene.obst[0].k == 5000.0);
+    assert_int_equal(sim_scenario_set(&sc, "target.mu=0.4", err, sizeof err), 0);
+    assert_true(sc.scene.target.mu == 0.4);
+    assert_int_not_equal(sim_scenario_set(&sc, "obstacle3.k=1", err, sizeof err), 0);
+    assert_int_not_equal(sim_scenario_set(&sc, "run.duration", err, sizeof err), 0);
+    assert_int_not_equal(sim_scenario_set(&sc, "duration=3", err, sizeof err), 0);
+    /* work-frame positions are stored in the base frame */
+    assert_int_equal(sim_scenario_set(&sc, "target.center=0.1 0 -0.02", err, sizeof err), 0);
+    assert_true(fabs(sc.scene.target.center[0] - (sc.tcp0[0] + 0.1)) < 1e-12);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_shipped),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_overrides),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
