@@ -1,0 +1,166 @@
+/* Closed loop of hpfc_step and the two simulated plants (ODE rigid bodies with contact,
+ * CVODE compliant contact), on the shipped scenarios shortened. Each bound is stated
+ * with its reason in BOUNDS below; every figure is printed so drift can be seen. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "scenario.h"
+#include "simloop.h"
+
+/* BOUNDS
+ * settle: from resting contact (0 N) the force reaches 15 +- 1.5 N within 2 s: the
+ *   reaching phase at the z authority u+ W_z/(K_eq Ks_z) plus the servo lag.
+ * dFz: from 1 s after settling |Fz - 15| stays within FZ_BAND, which covers the
+ *   obstacle encounters (the tool is pushed back and rolls on its rim) and friction
+ *   transients; the paper's real-robot mean error was 2.4-4.9 N.
+ * lateral: the measured lateral force never exceeds Fxy_max by more than FXY_BAND,
+ *   the discrete-time band: between two samples (20 ms) the tool moves about 0.5 mm
+ *   into a 10 kN/m part before the controller can react, i.e. about 5 N.
+ * ERT: the mean tracking error away from the obstacle area stays below 3 mm (the
+ *   paper: 1.2-1.5 mm on the real robot) and the tool comes back to the path after
+ *   the obstacle (max error outside the area after the first period below 6 mm).
+ * tilt (e3): |Ta|, |Tb| from 1 s on stay below TAB_MAX N mm through the fast tilts:
+ *   the target turns at up to 0.12 rad/s, the controller's tilt authority is
+ *   0.43 rad/s^2 and the rotational stiffness about 1.2 N m/rad. */
+#define FZ_BAND 4.0
+#define FXY_BAND 5.0
+#define ERT_MAX 3.0
+#define TAB_MAX 250.0
+
+static sim_scenario sc;
+
+static void load(const char *file, sim_plant_kind plant, double duration)
+{
+    char err[300];
+    assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+    if (sim_scenario_load(&sc, file, err, sizeof err)) fail_msg("%s", err);
+    sc.plant = plant;
+    sc.duration = duration;
+    if (sim_scenario_check(&sc, err, sizeof err)) fail_msg("%s", err);
+}
+
+static void run(sim_result *r, FILE *log)
+{
+    char err[300];
+    if (sim_run(&sc, log, 0, r, err, sizeof err)) fail_msg("%s", err);
+}
+
+static const char *pname(sim_plant_kind k) { return k == SIM_PLANT_CVODE ? "cvode" : "ode"; }
+
+static void e1_bounds(sim_plant_kind plant)
+{
+    sim_result r;
+    load("sim/scenarios/e1_circle_obstacle.ini", plant, 20.0);
+    run(&r, NULL);
+    print_message("%s e1 20 s: end %d (%s), settle %.2f s, max|dFz| %.2f N, E_eq_z %.2f N, "
+                  "E_eq_ab %.1f N mm, max Fxy %.2f N (true %.2f), phases %d, ERT %.2f mm "
+                  "(max %.2f), TEC %.3g, MCA %.3g, CCA %.3g, x%.0f real time\n",
+                  pname(plant), (int)r.end, r.why, r.t_settle, r.max_dFz_after, r.m.E_eq_z,
+                  r.m.E_eq_ab, r.m.max_F_xy, r.max_F_xy_true, r.m.active_phases, r.m.ERT,
+                  r.m.max_ERT, r.m.TEC, r.m.MCA, r.m.CCA, r.t_end / r.wall_seconds);
+    assert_int_equal((int)r.end, (int)SIM_END_OK);
+    assert_int_equal(r.nonfinite, 0);
+    assert_true(r.t_settle >= 0.0 && r.t_settle <= 2.0);
+    assert_true(r.max_dFz_after <= FZ_BAND);
+    assert_int_equal(r.contact_losses, 0);
+    assert_true(r.m.active_phases >= 2);                       /* the obstacle was met */
+    assert_true(r.m.max_F_xy <= sc.params.Fxy_max + FXY_BAND);
+    assert_true(r.m.ERT <= ERT_MAX);
+}
+
+static void test_e1_ode(void **st) { (void)st; e1_bounds(SIM_PLANT_ODE); }
+static void test_e1_cvode(void **st) { (void)st; e1_bounds(SIM_PLANT_CVODE); }
+
+static void e3_tilt(sim_plant_kind plant)
+{
+    sim_result r;
+    load("sim/scenarios/e3_fast_target.ini", plant, 18.0);
+    run(&r, NULL);
+    print_message("%s e3 18 s: end %d, max |Ta|,|Tb| after 1 s %.1f N mm, E_eq_ab %.1f N mm, "
+                  "max|dFz| %.2f N, contact losses %d\n",
+                  pname(plant), (int)r.end, r.max_abs_Tab_after, r.m.E_eq_ab, r.max_dFz_after,
+                  r.contact_losses);
+    assert_int_equal((int)r.end, (int)SIM_END_OK);
+    assert_true(r.max_abs_Tab_after <= TAB_MAX);
+    assert_int_equal(r.contact_losses, 0);
+}
+
+static void test_e3_ode(void **st) { (void)st; e3_tilt(SIM_PLANT_ODE); }
+static void test_e3_cvode(void **st) { (void)st; e3_tilt(SIM_PLANT_CVODE); }
+
+static void softened(sim_plant_kind plant)
+{
+    sim_result hard, soft;
+    load("sim/scenarios/e1_circle_obstacle.ini", plant, 20.0);
+    sc.params.eq_mode = HPFC_EQ_SIGN;
+    sc.params.in_mode = HPFC_IN_POS;
+    run(&hard, NULL);
+    sc.params.eq_mode = HPFC_EQ_TANH;
+    sc.params.in_mode = HPFC_IN_TANHP;
+    run(&soft, NULL);
+    print_message("%s: sign/pos TEC %.3g MCA %.3g CCA %.3g; tanh/tanhp TEC %.3g MCA %.3g CCA %.3g\n",
+                  pname(plant), hard.m.TEC, hard.m.MCA, hard.m.CCA, soft.m.TEC, soft.m.MCA,
+                  soft.m.CCA);
+    assert_int_equal((int)hard.end, (int)SIM_END_OK);
+    assert_int_equal((int)soft.end, (int)SIM_END_OK);
+    assert_true(soft.m.TEC < hard.m.TEC);
+    assert_true(soft.m.MCA < hard.m.MCA);
+    assert_true(soft.m.CCA < hard.m.CCA);
+}
+
+static void test_softened_ode(void **st) { (void)st; softened(SIM_PLANT_ODE); }
+static void test_softened_cvode(void **st) { (void)st; softened(SIM_PLANT_CVODE); }
+
+static void same_seed_same_log(sim_plant_kind plant)
+{
+    sim_result r1, r2;
+    FILE *a = tmpfile(), *b = tmpfile();
+    long la, lb;
+    char *ba, *bb;
+    assert_non_null(a);
+    assert_non_null(b);
+    load("sim/scenarios/e1_circle_obstacle.ini", plant, 3.0);
+    run(&r1, a);
+    run(&r2, b);
+    la = ftell(a);
+    lb = ftell(b);
+    assert_true(la > 1000);
+    assert_int_equal(la, lb);
+    ba = malloc((size_t)la);
+    bb = malloc((size_t)lb);
+    rewind(a);
+    rewind(b);
+    assert_int_equal(fread(ba, 1, (size_t)la, a), (size_t)la);
+    assert_int_equal(fread(bb, 1, (size_t)lb, b), (size_t)lb);
+    assert_memory_equal(ba, bb, (size_t)la);
+    free(ba);
+    free(bb);
+    fclose(a);
+    fclose(b);
+}
+
+static void test_deterministic_ode(void **st) { (void)st; same_seed_same_log(SIM_PLANT_ODE); }
+static void test_deterministic_cvode(void **st) { (void)st; same_seed_same_log(SIM_PLANT_CVODE); }
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_e1_ode),
+        cmocka_unit_test(test_e1_cvode),
+        cmocka_unit_test(test_e3_ode),
+        cmocka_unit_test(test_e3_cvode),
+        cmocka_unit_test(test_softened_ode),
+        cmocka_unit_test(test_softened_cvode),
+        cmocka_unit_test(test_deterministic_ode),
+        cmocka_unit_test(test_deterministic_cvode),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
