@@ -208,7 +208,9 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
             }
         }
         {
-            double tf = hypot(ps.contact_F[0], ps.contact_F[1]);
+            /* lateral force of the tool on everything it touches, from the plant */
+            double fx = ps.contact_F[0] + ps.obstacle_F[0], fy = ps.contact_F[1] + ps.obstacle_F[1];
+            double tf = hypot(fx, fy);
             if (tf > r->max_F_xy_true) r->max_F_xy_true = tf;
         }
         if (ps.target_contact) had_contact = 1;

@@ -17,6 +17,8 @@ typedef struct {
                                         ATI reading), N and N m, noise-free and unbiased */
     double contact_F[3];           /**< true total contact force of the tool on the
                                         target, base frame (for metrics only) */
+    double obstacle_F[3];          /**< true total contact force of the tool on the
+                                        obstacles, base frame (for metrics only) */
     int target_contact;            /**< the tool touches the target */
     int obstacle_contact;          /**< the tool touches an obstacle */
 } sim_plant_state;
