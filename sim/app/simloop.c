@@ -189,6 +189,7 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
                 in.ref.pose.p[1] <= a[3])
                 use_ert = 0;
         }
+        if (use_ert && t >= 2.0 && 1e3 * err_xy > r->max_err_after_mm) r->max_err_after_mm = 1e3 * err_xy;
         if (st == HPFC_OK) {
             double phi[METRICS_PHI] = {out.phi_eq[0], out.phi_eq[1], out.phi_eq[2], out.phi_in};
             double Fz = out.wrench_f[2];
@@ -281,14 +282,14 @@ void sim_result_json(FILE *f, const sim_scenario *sc, const sim_result *r)
             "\"E_eq_z\":%.6g,\"E_eq_ab\":%.6g,\"ERT\":%.6g,\"max_ERT\":%.6g,"
             "\"max_F_xy\":%.6g,\"max_F_xy_true\":%.6g,\"max_sigma_in\":%.6g,"
             "\"active_phases\":%d,\"contact_losses\":%d,\"t_settle\":%.6g,\"max_dFz_after\":%.6g,"
-            "\"max_abs_Tab_after\":%.6g,\"vel_clamps\":%d,\"nonfinite\":%d,"
+            "\"max_abs_Tab_after\":%.6g,\"max_err_after_mm\":%.6g,\"vel_clamps\":%d,\"nonfinite\":%d,"
             "\"status\":\"%s\",\"controller_status\":\"%s\",\"why\":\"%s\","
             "\"sim_seconds\":%.6g,\"wall_seconds\":%.6g,\"realtime_factor\":%.6g}\n",
             sc->name, sc->plant == SIM_PLANT_CVODE ? "cvode" : "ode",
             hpfc_eq_mode_name(sc->params.eq_mode), hpfc_in_mode_name(sc->params.in_mode), sc->seed,
             m->TEC, m->MCA, m->CCA, m->CCF, m->E_in_xy, m->E_eq_z, m->E_eq_ab, m->ERT, m->max_ERT,
             m->max_F_xy, r->max_F_xy_true, m->max_sigma_in, m->active_phases, r->contact_losses,
-            r->t_settle, r->max_dFz_after, r->max_abs_Tab_after, r->vel_clamps, r->nonfinite,
+            r->t_settle, r->max_dFz_after, r->max_abs_Tab_after, r->max_err_after_mm, r->vel_clamps, r->nonfinite,
             ends[r->end], hpfc_status_str(r->ctrl_status), r->why, r->t_end, r->wall_seconds,
             r->wall_seconds > 0.0 ? r->t_end / r->wall_seconds : 0.0);
 }

@@ -29,6 +29,8 @@ typedef struct {
     double t_settle;             /**< first |Fz - Fz_ref| < 1.5 N, s; -1 never */
     double max_dFz_after;        /**< max |Fz - Fz_ref| from t_settle + 1 s, N */
     double max_abs_qd_cmd;       /**< rad/s */
+    double max_err_after_mm;     /**< max xy tracking error outside the obstacle areas
+                                      after the start transient (t >= 2 s), mm */
     int nonfinite;               /**< non-finite commands (must be 0) */
     char why[320];
 } sim_result;

@@ -15,25 +15,29 @@
 #include "scenario.h"
 #include "simloop.h"
 
-/* BOUNDS
+/* BOUNDS (measured worst of the two plants in brackets, printed by every run)
  * settle: from resting contact (0 N) the force reaches 15 +- 1.5 N within 2 s: the
- *   reaching phase at the z authority u+ W_z/(K_eq Ks_z) plus the servo lag.
- * dFz: from 1 s after settling |Fz - 15| stays within FZ_BAND, which covers the
- *   obstacle encounters (the tool is pushed back and rolls on its rim) and friction
- *   transients; the paper's real-robot mean error was 2.4-4.9 N.
- * lateral: the measured lateral force never exceeds Fxy_max by more than FXY_BAND,
- *   the discrete-time band: between two samples (20 ms) the tool moves about 0.5 mm
- *   into a 10 kN/m part before the controller can react, i.e. about 5 N.
- * ERT: the mean tracking error away from the obstacle area stays below 3 mm (the
- *   paper: 1.2-1.5 mm on the real robot) and the tool comes back to the path after
- *   the obstacle (max error outside the area after the first period below 6 mm).
- * tilt (e3): |Ta|, |Tb| from 1 s on stay below TAB_MAX N mm through the fast tilts:
- *   the target turns at up to 0.12 rad/s, the controller's tilt authority is
- *   0.43 rad/s^2 and the rotational stiffness about 1.2 N m/rad. */
-#define FZ_BAND 4.0
-#define FXY_BAND 5.0
-#define ERT_MAX 3.0
-#define TAB_MAX 250.0
+ *   reaching phase at the z authority u+ W_z/(K_eq Ks_z) plus the servo lag [0.40 s].
+ * dFz: from 1 s after settling |Fz - 15| stays within FZ_BAND = 2 N (13% of Fz_ref),
+ *   covering the obstacle encounters, which tip the tool and load friction [0.68 N];
+ *   through e3's fast target motion within FZ_BAND_E3 = 3 N [1.53 N].
+ * lateral: the lateral force, measured and true, never exceeds Fxy_max by more than
+ *   FXY_BAND = 2 N, the discrete-time band: in the 20 ms between two samples the tool
+ *   moves up to 0.2 mm (the 17 mm/s approach, less the deceleration) into the 10 kN/m
+ *   part before the controller can react [18.7 N true: below Fxy_max].
+ * ERT: the mean tracking error away from the obstacle area stays below 2.5 mm (the
+ *   paper: 1.2-1.5 mm on the real robot) [1.76 mm], and the tool returns to the path
+ *   after each obstacle: the largest error outside the area after the 2 s start
+ *   transient stays below ERR_AFTER_MAX = 5 mm [3.64 mm].
+ * tilt (e3): |Ta|, |Tb| from 1 s on stay below TAB_MAX = 100 N mm through the fast
+ *   tilts: the target turns at up to 0.12 rad/s against the tilt authority of
+ *   0.43 rad/s^2 and a rotational stiffness of 1.2 N m/rad [59 N mm]. */
+#define FZ_BAND 2.0
+#define FZ_BAND_E3 3.0
+#define FXY_BAND 2.0
+#define ERT_MAX 2.5
+#define ERR_AFTER_MAX 5.0
+#define TAB_MAX 100.0
 
 static sim_scenario sc;
 
@@ -62,10 +66,11 @@ static void e1_bounds(sim_plant_kind plant)
     run(&r, NULL);
     print_message("%s e1 20 s: end %d (%s), settle %.2f s, max|dFz| %.2f N, E_eq_z %.2f N, "
                   "E_eq_ab %.1f N mm, max Fxy %.2f N (true %.2f), phases %d, ERT %.2f mm "
-                  "(max %.2f), TEC %.3g, MCA %.3g, CCA %.3g, x%.0f real time\n",
+                  "(max %.2f, after 2 s %.2f), TEC %.3g, MCA %.3g, CCA %.3g, x%.0f real time\n",
                   pname(plant), (int)r.end, r.why, r.t_settle, r.max_dFz_after, r.m.E_eq_z,
                   r.m.E_eq_ab, r.m.max_F_xy, r.max_F_xy_true, r.m.active_phases, r.m.ERT,
-                  r.m.max_ERT, r.m.TEC, r.m.MCA, r.m.CCA, r.t_end / r.wall_seconds);
+                  r.m.max_ERT, r.max_err_after_mm, r.m.TEC, r.m.MCA, r.m.CCA,
+                  r.t_end / r.wall_seconds);
     assert_int_equal((int)r.end, (int)SIM_END_OK);
     assert_int_equal(r.nonfinite, 0);
     assert_true(r.t_settle >= 0.0 && r.t_settle <= 2.0);
@@ -73,7 +78,9 @@ static void e1_bounds(sim_plant_kind plant)
     assert_int_equal(r.contact_losses, 0);
     assert_true(r.m.active_phases >= 2);                       /* the obstacle was met */
     assert_true(r.m.max_F_xy <= sc.params.Fxy_max + FXY_BAND);
+    assert_true(r.max_F_xy_true <= sc.params.Fxy_max + FXY_BAND);
     assert_true(r.m.ERT <= ERT_MAX);
+    assert_true(r.max_err_after_mm <= ERR_AFTER_MAX);
 }
 
 static void test_e1_ode(void **st) { (void)st; e1_bounds(SIM_PLANT_ODE); }
@@ -90,6 +97,7 @@ static void e3_tilt(sim_plant_kind plant)
                   r.contact_losses);
     assert_int_equal((int)r.end, (int)SIM_END_OK);
     assert_true(r.max_abs_Tab_after <= TAB_MAX);
+    assert_true(r.max_dFz_after <= FZ_BAND_E3);
     assert_int_equal(r.contact_losses, 0);
 }
 
