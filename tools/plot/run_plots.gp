@@ -1,7 +1,7 @@
 # Plots of one hpfc-sim log (columns by name). Call:
 #   gnuplot -e "log='run.csv'; outdir='results/e1'; Fzref=15; Fxymax=20" tools/plot/run_plots.gp
 set datafile separator ","
-set terminal pngcairo size 1100,800 font ",10"
+set terminal pngcairo size 1100,800 font ",10" noenhanced
 set grid
 set key top right
 
@@ -22,7 +22,7 @@ unset xlabel
 
 # Fig. 5/8: the tool path against the reference, seen from above
 set output outdir."/path.png"
-set terminal pngcairo size 800,800 font ",10"
+set terminal pngcairo size 800,800 font ",10" noenhanced
 set size ratio -1
 set title "Tool path (TCP) and reference, top view"
 set xlabel "x (mm, base)"
@@ -33,14 +33,16 @@ set size noratio
 unset title
 
 # force and tracking error over time
-set terminal pngcairo size 1100,800 font ",10"
+set terminal pngcairo size 1100,800 font ",10" noenhanced
 set output outdir."/force.png"
 set multiplot layout 3,1 title "Forces and tracking error"
 set xlabel ""
 set ylabel "Fz (N)"
 plot log using (column("t")):(column("fFz")) with lines title "Fz (filtered, TCP)", Fzref with lines dt 2 lc rgb "red" title "Fz_ref"
 set ylabel "|Fxy| (N)"
+set yrange [0:1.4*Fxymax]
 plot log using (column("t")):(sqrt(column("fFx")**2+column("fFy")**2)) with lines title "|Fxy|", Fxymax with lines dt 2 lc rgb "red" title "Fxy_max"
+set autoscale y
 set ylabel "error (mm)"
 set xlabel "t (s)"
 plot log using (column("t")):(1000*sqrt((column("ref_x")-column("tcp_x"))**2+(column("ref_y")-column("tcp_y"))**2)) with lines title "xy tracking error"
