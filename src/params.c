@@ -31,7 +31,7 @@ void hpfc_params_default(hpfc_params *p)
     p->Ks_eq[HPFC_CEQ_Z] = 2.0;
     p->Ks_eq[HPFC_CEQ_A] = 15.0;
     p->Ks_eq[HPFC_CEQ_B] = 15.0;
-    p->Ks_xy = 1.0;
+    p->Ks_xy = 0.5;
     p->K_ss[HPFC_CEQ_Z] = 1.0;
     p->K_ss[HPFC_CEQ_A] = 10.0;
     p->K_ss[HPFC_CEQ_B] = 10.0;

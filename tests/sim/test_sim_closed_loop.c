@@ -28,7 +28,8 @@
  * ERT: the mean tracking error away from the obstacle area stays below 2.5 mm (the
  *   paper: 1.2-1.5 mm on the real robot) [1.76 mm], and the tool returns to the path
  *   after each obstacle: the largest error outside the area after the 2 s start
- *   transient stays below ERR_AFTER_MAX = 5 mm [3.64 mm].
+ *   transient stays below ERR_AFTER_MAX = 5 mm [3.81 mm]; in E2, whose corner and
+ *   appearing obstacle hold the tool off the path longer, ERR_AFTER_MAX_E2 = 8 mm [6.65].
  * tilt (e3): |Ta|, |Tb| from 1 s on stay below TAB_MAX = 100 N mm through the fast
  *   tilts: the target turns at up to 0.12 rad/s against the tilt authority of
  *   0.43 rad/s^2 and a rotational stiffness of 1.2 N m/rad [59 N mm]. */
@@ -37,6 +38,7 @@
 #define FXY_BAND 2.0
 #define ERT_MAX 2.5
 #define ERR_AFTER_MAX 5.0
+#define ERR_AFTER_MAX_E2 8.0
 #define TAB_MAX 100.0
 
 static sim_scenario sc;
@@ -85,6 +87,33 @@ static void e1_bounds(sim_plant_kind plant)
 
 static void test_e1_ode(void **st) { (void)st; e1_bounds(SIM_PLANT_ODE); }
 static void test_e1_cvode(void **st) { (void)st; e1_bounds(SIM_PLANT_CVODE); }
+
+/* E2 whole (250 s): height and tilt changes, an obstacle appearing, the target lifted
+ * and put back, a corner skirted. The same lateral and tracking bounds as E1, no
+ * contact loss, and the inequality active many times (the paper: 13). */
+static void e2_dynamic(sim_plant_kind plant)
+{
+    sim_result r;
+    load("sim/scenarios/e2_dynamic.ini", plant, 250.0);
+    run(&r, NULL);
+    print_message("%s e2 250 s: end %d, max|dFz| %.2f N, max |Ta|,|Tb| %.1f N mm, max Fxy %.2f N "
+                  "(true %.2f), phases %d, ERT %.2f mm (max after 2 s %.2f), losses %d, x%.0f\n",
+                  pname(plant), (int)r.end, r.max_dFz_after, r.max_abs_Tab_after, r.m.max_F_xy,
+                  r.max_F_xy_true, r.m.active_phases, r.m.ERT, r.max_err_after_mm, r.contact_losses,
+                  r.t_end / r.wall_seconds);
+    assert_int_equal((int)r.end, (int)SIM_END_OK);
+    assert_int_equal(r.nonfinite, 0);
+    assert_int_equal(r.contact_losses, 0);
+    assert_true(r.m.active_phases >= 10);
+    assert_true(r.m.max_F_xy <= sc.params.Fxy_max + FXY_BAND);
+    assert_true(r.max_F_xy_true <= sc.params.Fxy_max + FXY_BAND);
+    assert_true(r.max_dFz_after <= FZ_BAND_E3);
+    assert_true(r.m.ERT <= ERT_MAX);
+    assert_true(r.max_err_after_mm <= ERR_AFTER_MAX_E2);
+}
+
+static void test_e2_ode(void **st) { (void)st; e2_dynamic(SIM_PLANT_ODE); }
+static void test_e2_cvode(void **st) { (void)st; e2_dynamic(SIM_PLANT_CVODE); }
 
 static void e3_tilt(sim_plant_kind plant)
 {
@@ -163,6 +192,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_e1_ode),
         cmocka_unit_test(test_e1_cvode),
+        cmocka_unit_test(test_e2_ode),
+        cmocka_unit_test(test_e2_cvode),
         cmocka_unit_test(test_e3_ode),
         cmocka_unit_test(test_e3_cvode),
         cmocka_unit_test(test_softened_ode),
