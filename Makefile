@@ -46,6 +46,14 @@ SIM_LIBS  := -lode -lccd -lsundials_cvode -lsundials_nvecserial -lsundials_sunli
 SIMT_SRC  := $(wildcard tests/sim/test_*.c)
 SIMT_BIN  := $(patsubst tests/sim/%.c,$(BUILD)/tests/sim_%,$(SIMT_SRC))
 
+# The port layer (sockets, SocketCAN, clocks, the real-time loop): its own library,
+# never part of libhpfc.a.
+PORT_SRC  := $(wildcard port/*.c)
+PORT_OBJ  := $(patsubst port/%.c,$(BUILD)/obj/port/%.o,$(PORT_SRC))
+PORT_LIB  := $(BUILD)/libhpfc_port.a
+PORTT_SRC := $(wildcard tests/port/test_*.c)
+PORTT_BIN := $(patsubst tests/port/%.c,$(BUILD)/tests/port_%,$(PORTT_SRC))
+
 # The parameter-file reader is shared by hpfc-replay and hpfc-sim.
 PFILE_OBJ := $(BUILD)/obj/tools/replay/params_file.o $(BUILD)/obj/tools/replay/csv.o
 SIMA_EXTRA := $(PFILE_OBJ)
@@ -54,9 +62,9 @@ SIMA_EXTRA := $(PFILE_OBJ)
 TOOLS_CORE := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
 TOOLS := $(TOOLS_CORE) $(BUILD)/hpfc-sim
 
-.PHONY: all lib test demo compare toy-demo install clean help deps deps-sim deps-test check-static tools
+.PHONY: all lib port-lib test demo compare toy-demo install clean help deps deps-sim deps-test check-static tools
 # Support objects are shared by every test binary: keep them between links.
-.SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ)
+.SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ) $(PORT_OBJ)
 all: lib $(TOOLS_CORE)
 
 lib: $(LIB)
@@ -101,6 +109,20 @@ $(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common -Isim/plants -Isim/app -Itools/replay $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(SIMA_EXTRA) $(LIB) $(SIM_LIBS) $(TEST_LIBS) -o $@
 
+$(BUILD)/obj/port/%.o: port/%.c $(wildcard include/hpfc/*.h port/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Iport $(HOST_CFLAGS) -c $< -o $@
+
+$(PORT_LIB): $(PORT_OBJ)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+port-lib: $(PORT_LIB)
+
+$(BUILD)/tests/port_%: tests/port/%.c $(PORT_LIB) $(LIB) $(TSUP_OBJ) $(wildcard tests/support/*.h port/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Iport -Itests/support $(HOST_CFLAGS) $< $(TSUP_OBJ) $(PORT_LIB) $(LIB) $(TEST_LIBS) -o $@
+
 $(BUILD)/tests/test_pinv: LDLIBS_EXTRA := $(LAPACK_LIBS)
 # The replay tool's parsers are host code outside the library; $(LIB) again after them.
 $(BUILD)/tests/test_replay_io: LDLIBS_EXTRA := tools/replay/csv.c tools/replay/params_file.c $(LIB) -lm
@@ -138,9 +160,9 @@ test: deps-test
 	@$(MAKE) --no-print-directory test-run
 
 .PHONY: test-run
-test-run: $(LIB) $(TEST_BIN) $(SIMT_BIN) $(TOOLS)
+test-run: $(LIB) $(TEST_BIN) $(SIMT_BIN) $(PORTT_BIN) $(TOOLS)
 	@$(MAKE) --no-print-directory check-static
-	@sh tools/run_tests.sh $(BUILD) $(TEST_BIN) $(SIMT_BIN)
+	@sh tools/run_tests.sh $(BUILD) $(TEST_BIN) $(PORTT_BIN) $(SIMT_BIN)
 
 # The core must never allocate or do I/O, and hpfc_step's stack must stay bounded.
 STACK_BOUND ?= 8192
@@ -169,3 +191,6 @@ install: $(LIB)
 
 clean:
 	rm -rf $(BUILD)
+
+# Timing and WCET, the Eigen comparison, cross builds (issue 4): docs/timing.md.
+-include mk/wcet.mk mk/bench.mk mk/cross.mk
