@@ -103,11 +103,11 @@ $(BUILD)/obj/sim/plants/%.o: sim/plants/%.c $(wildcard include/hpfc/*.h sim/comm
 
 $(BUILD)/obj/sim/app/%.o: sim/app/%.c $(wildcard include/hpfc/*.h sim/common/*.h sim/app/*.h tools/replay/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) -c $< -o $@
 
-$(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(wildcard tests/support/*.h sim/common/*.h sim/app/*.h)
+$(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(PORT_LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(wildcard tests/support/*.h sim/common/*.h sim/app/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common -Isim/plants -Isim/app -Itools/replay $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(SIMA_EXTRA) $(LIB) $(SIM_LIBS) $(TEST_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common -Isim/plants -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(SIMA_EXTRA) $(PORT_LIB) $(LIB) $(SIM_LIBS) $(TEST_LIBS) -o $@
 
 $(BUILD)/obj/port/%.o: port/%.c $(wildcard include/hpfc/*.h port/*.h)
 	@mkdir -p $(dir $@)
@@ -140,9 +140,10 @@ $(BUILD)/obj/tools/replay/%.o: tools/replay/%.c $(wildcard include/hpfc/*.h tool
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Itools/replay $(HOST_CFLAGS) -c $< -o $@
 
-$(BUILD)/hpfc-sim: sim/hpfc_sim.c $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(LIB)
+# Programs of sim/: hpfc-sim (the sim loop), later hpfc-plant and hpfc-run.
+$(BUILD)/hpfc-%: sim/hpfc_%.c $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(PORT_LIB) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay $(HOST_CFLAGS) $< $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(LIB) $(SIM_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $< $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(PORT_LIB) $(LIB) $(SIM_LIBS) -o $@
 
 $(BUILD)/hpfc-toy-demo: sim/toy_demo.c $(SIMC_OBJ) $(LIB)
 	@mkdir -p $(dir $@)

@@ -1,0 +1,364 @@
+/* The real-time loop (see rtloop.h). The cycle body takes time as arguments so that
+ * tests drive it deterministically; only hpfc_rt_run sleeps and touches the scheduler. */
+#define _GNU_SOURCE /* sched_setaffinity, CPU_SET */
+#include "rtloop.h"
+
+#include <errno.h>
+#include <math.h>
+#include <sched.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <time.h>
+
+const char *hpfc_rt_reason_str(hpfc_rt_reason r)
+{
+    switch (r) {
+    case HPFC_RT_RUNNING: return "running";
+    case HPFC_RT_DONE: return "duration elapsed";
+    case HPFC_RT_REQUESTED: return "stop requested";
+    case HPFC_RT_SENSOR_STALE: return "sensor data stale";
+    case HPFC_RT_JOINTS_STALE: return "joint data stale";
+    case HPFC_RT_SENSOR_FAULT: return "sensor reports a fault";
+    case HPFC_RT_DRIVE_FAULT: return "drive fault or drive left operation";
+    case HPFC_RT_CONTROLLER_FAULT: return "controller fault";
+    case HPFC_RT_OVERRUN_STREAK: return "overrun streak";
+    case HPFC_RT_PORT_ERROR: return "port error";
+    case HPFC_RT_FORCE_LIMIT: return "force beyond the stop limit";
+    }
+    return "unknown";
+}
+
+static void hist_add(hpfc_rt_hist *h, int64_t ns)
+{
+    uint64_t v = ns < 0 ? 0u : (uint64_t)ns;
+    uint64_t us = v / 1000u;
+    if (h->count == 0 || v < h->min_ns) h->min_ns = v;
+    if (v > h->max_ns) h->max_ns = v;
+    h->count++;
+    h->sum_ns += (double)v;
+    h->bins[us < HPFC_RT_HIST_US ? us : HPFC_RT_HIST_US]++;
+}
+
+double hpfc_rt_hist_percentile(const hpfc_rt_hist *h, double p)
+{
+    uint64_t want, acc = 0;
+    int i;
+    if (h->count == 0) return 0.0;
+    want = (uint64_t)ceil(p * (double)h->count);
+    if (want < 1) want = 1;
+    for (i = 0; i <= HPFC_RT_HIST_US; ++i) {
+        acc += h->bins[i];
+        if (acc >= want) {
+            /* the bin's upper edge, but never beyond the true maximum */
+            double edge = (i == HPFC_RT_HIST_US) ? (double)h->max_ns : 1000.0 * (i + 1);
+            return fmin(edge, (double)h->max_ns);
+        }
+    }
+    return (double)h->max_ns;
+}
+
+int hpfc_rt_init(hpfc_rt_loop *L, const hpfc_rt_cfg *cfg, hpfc_port *port, hpfc_ctrl *ctrl,
+                 const hpfc_sensor_mount *mount, const hpfc_limits *lim, hpfc_rt_ref_fn ref_fn,
+                 void *ref_user, char *err, size_t errlen)
+{
+    if (!L || !cfg || !port || !port->ops || !ctrl || !mount || !lim || !ref_fn) {
+        snprintf(err, errlen, "rt: missing argument");
+        return -1;
+    }
+    if (cfg->period_ns == 0 || cfg->max_sensor_age_ns == 0 || cfg->max_joint_age_ns == 0 ||
+        cfg->max_overrun_streak < 1) {
+        snprintf(err, errlen, "rt: period, data ages and overrun streak must be positive");
+        return -1;
+    }
+    if (!ctrl->ready) {
+        snprintf(err, errlen, "rt: controller not initialised");
+        return -1;
+    }
+    if (hpfc_limits_check(lim) || lim->n != ctrl->chain.n) {
+        snprintf(err, errlen, "rt: joint limits invalid or not for %d joints", ctrl->chain.n);
+        return -1;
+    }
+    memset(L, 0, sizeof *L);
+    L->cfg = *cfg;
+    L->port = port;
+    L->ctrl = ctrl;
+    L->mount = *mount;
+    L->ref_fn = ref_fn;
+    L->ref_user = ref_user;
+    if (hpfc_guard_init(&L->guard, lim, NULL)) {
+        snprintf(err, errlen, "rt: bad limits");
+        return -1;
+    }
+    L->stats.reason = HPFC_RT_RUNNING;
+    return 0;
+}
+
+static void begin_stop(hpfc_rt_loop *L, hpfc_rt_reason why, double t)
+{
+    if (L->stopping) return;
+    L->stopping = 1;
+    L->stats.reason = why;
+    L->stats.t_stop_begin = t;
+    hpfc_guard_stop(&L->guard);
+}
+
+static void log_row(hpfc_rt_loop *L, double t, const hpfc_input *in, const hpfc_output *o,
+                    const hpfc_guard_out *g, int ran)
+{
+    int i, n = L->ctrl->chain.n;
+    if (!L->log) return;
+    fprintf(L->log, "%.6f", t);
+    for (i = 0; i < n; ++i) fprintf(L->log, ",%.9g", in->q[i]);
+    for (i = 0; i < 6; ++i) fprintf(L->log, ",%.6g", in->wrench[i]);
+    for (i = 0; i < n; ++i) fprintf(L->log, ",%.6g", ran ? o->qdd_c[i] : 0.0);
+    for (i = 0; i < n; ++i) fprintf(L->log, ",%.9g", g->v[i]);
+    fprintf(L->log, ",%d,%d,%u\n", ran ? (int)o->status : -1, (int)L->stats.reason, g->flags);
+}
+
+hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now_ns)
+{
+    hpfc_port *p = L->port;
+    const hpfc_rt_cfg *c = &L->cfg;
+    const int n = L->ctrl->chain.n;
+    hpfc_port_joints js;
+    hpfc_port_wrench ws;
+    hpfc_input in;
+    hpfc_output out;
+    hpfc_guard_out g;
+    const double *qdd = NULL;
+    double t, dt;
+    int r, i, ran = 0;
+
+    if (!L->started) {
+        L->started = 1;
+        L->t0_ns = now_ns;
+        L->last_ns = now_ns;
+    }
+    t = (double)(now_ns - L->t0_ns) * 1e-9;
+    dt = (double)(now_ns - L->last_ns) * 1e-9;
+    if (dt <= 0.0) dt = (double)c->period_ns * 1e-9;
+    L->last_ns = now_ns;
+    L->stats.cycles++;
+    hist_add(&L->stats.wake_latency, (int64_t)(now_ns - deadline_ns));
+    memset(&in, 0, sizeof in);
+    memset(&out, 0, sizeof out);
+
+    /* read */
+    r = p->ops->read_joints(p, &js, c->joint_wait_ns);
+    if (r == HPFC_PORT_OK) {
+        int ok = js.n == n;
+        for (i = 0; ok && i < n; ++i)
+            if (!isfinite(js.q[i]) || !isfinite(js.qd[i])) ok = 0;
+        if (ok) {
+            if (!L->have_joints) (void)hpfc_guard_init(&L->guard, &L->guard.lim, js.q);
+            L->joints = js;
+            L->have_joints = 1;
+        } else {
+            L->stats.invalid_samples++;
+        }
+    } else if (r == HPFC_PORT_E_DEVICE) {
+        begin_stop(L, HPFC_RT_DRIVE_FAULT, t);
+    } else if (r < 0 && r != HPFC_PORT_E_TIMEOUT) {
+        begin_stop(L, HPFC_RT_PORT_ERROR, t);
+    }
+    r = p->ops->read_wrench(p, &ws);
+    if (r == HPFC_PORT_OK) {
+        /* A non-finite sample is invalid data, as a lost one: it is counted and the last
+         * valid sample stays; the age check turns a run of them into a stop. */
+        int ok = 1;
+        for (i = 0; i < 6; ++i)
+            if (!isfinite(ws.w[i])) ok = 0;
+        if (ok) {
+            L->wrench = ws;
+            L->have_wrench = 1;
+        } else {
+            L->stats.invalid_samples++;
+        }
+    } else if (r == HPFC_PORT_E_DEVICE) {
+        begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
+    } else if (r < 0 && r != HPFC_PORT_E_TIMEOUT) {
+        begin_stop(L, HPFC_RT_PORT_ERROR, t);
+    }
+
+    /* watchdog: age of the newest data, device health */
+    {
+        uint64_t jt = L->have_joints ? L->joints.t_ns : L->t0_ns;
+        uint64_t wt = L->have_wrench ? L->wrench.t_ns : L->t0_ns;
+        if (now_ns > jt && now_ns - jt > c->max_joint_age_ns) {
+            L->stats.joint_stale_cycles++;
+            begin_stop(L, HPFC_RT_JOINTS_STALE, t);
+        }
+        if (now_ns > wt && now_ns - wt > c->max_sensor_age_ns) {
+            L->stats.sensor_stale_cycles++;
+            begin_stop(L, HPFC_RT_SENSOR_STALE, t);
+        }
+        if (L->have_wrench && !L->wrench.healthy) begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
+        if (L->have_joints) {
+            uint32_t all = (n >= 32) ? 0xFFFFFFFFu : ((1u << n) - 1u);
+            if (L->joints.fault_mask || (L->joints.enabled_mask & all) != all)
+                begin_stop(L, HPFC_RT_DRIVE_FAULT, t);
+        }
+    }
+    if (!L->stopping && c->duration_ns && now_ns - L->t0_ns >= c->duration_ns)
+        begin_stop(L, HPFC_RT_DONE, t);
+
+    /* software bias at rest, then control */
+    if (!L->stopping && L->have_joints && L->have_wrench) {
+        if (t < c->bias_time_s) {
+            static const double zero[HPFC_MAX_DOF];
+            /* the mean of the samples at rest is the software bias (RDT's 0x0042) */
+            L->bias_count++;
+            for (i = 0; i < 6; ++i) {
+                L->bias_sum[i] += L->wrench.w[i];
+                L->mount.bias[i] = L->bias_sum[i] / (double)L->bias_count;
+            }
+            qdd = zero;
+        } else {
+            hpfc_status st;
+            for (i = 0; i < n; ++i) {
+                in.q[i] = L->joints.q[i];
+                in.qd[i] = L->joints.qd[i];
+            }
+            st = hpfc_wrench_to_tcp(&L->mount, L->wrench.w, in.wrench);
+            L->ref_fn(L->ref_user, t, &in.ref);
+            in.dt = dt;
+            if (st == HPFC_OK) st = hpfc_step(L->ctrl, &in, &out);
+            ran = 1;
+            if (st != HPFC_OK) {
+                L->stats.ctrl_status = st;
+                begin_stop(L, HPFC_RT_CONTROLLER_FAULT, t);
+            } else {
+                double fxy = sqrt(in.wrench[0] * in.wrench[0] + in.wrench[1] * in.wrench[1]);
+                qdd = out.qdd_c;
+                if ((c->Fz_stop > 0.0 && fabs(in.wrench[2]) > c->Fz_stop) ||
+                    (c->Fxy_stop > 0.0 && fxy > c->Fxy_stop))
+                    begin_stop(L, HPFC_RT_FORCE_LIMIT, t);
+            }
+        }
+    }
+
+    /* guard and send: nothing can leave here that is not finite and within limits.
+     * Before the first sample of each kind there is nothing to control: the command
+     * stays at rest (a NULL qdd would make the guard stop for good). */
+    {
+        static const double rest[HPFC_MAX_DOF];
+        if (!L->stopping && qdd == NULL) qdd = rest;
+        hpfc_guard_step(&L->guard, L->stopping ? NULL : qdd, dt, &g);
+    }
+    if (g.flags & (HPFC_GUARD_VEL_CLAMP | HPFC_GUARD_ACC_CLAMP)) L->stats.guard_clamps++;
+    if (L->have_joints) {
+        hpfc_port_cmd cmd;
+        memset(&cmd, 0, sizeof cmd);
+        cmd.kind = c->cmd_kind;
+        cmd.n = n;
+        for (i = 0; i < n; ++i) {
+            cmd.v[i] = c->cmd_kind == HPFC_CMD_POSITION ? g.q[i] : g.v[i];
+            if (!isfinite(cmd.v[i])) {
+                L->stats.nonfinite_cmds++;
+                cmd.v[i] = c->cmd_kind == HPFC_CMD_POSITION ? L->joints.q[i] : 0.0;
+            }
+            if (fabs(g.v[i]) > L->stats.max_abs_cmd) L->stats.max_abs_cmd = fabs(g.v[i]);
+        }
+        cmd.echo_seq = L->joints.seq;
+        cmd.stop = (g.flags & HPFC_GUARD_STOPPED) ? 1 : 0;
+        if (p->ops->write_cmd(p, &cmd) < 0) begin_stop(L, HPFC_RT_PORT_ERROR, t);
+    } else if (L->stopping) {
+        g.flags |= HPFC_GUARD_STOPPED; /* never commanded anything: nothing to ramp */
+    }
+    log_row(L, t, &in, &out, &g, ran);
+
+    /* overrun: this cycle ended after the next deadline */
+    {
+        uint64_t end = p->now_ns ? p->now_ns() : now_ns;
+        hist_add(&L->stats.compute, (int64_t)(end - now_ns));
+        if (end > deadline_ns + c->period_ns) {
+            L->stats.overruns++;
+            if (++L->overrun_streak > (int)L->stats.max_overrun_streak)
+                L->stats.max_overrun_streak = (uint64_t)L->overrun_streak;
+            if (L->overrun_streak >= c->max_overrun_streak) begin_stop(L, HPFC_RT_OVERRUN_STREAK, t);
+        } else {
+            L->overrun_streak = 0;
+        }
+    }
+    if (L->stopping && (g.flags & HPFC_GUARD_STOPPED)) {
+        L->stats.t_end = t;
+        return L->stats.reason;
+    }
+    return HPFC_RT_RUNNING;
+}
+
+hpfc_rt_reason hpfc_rt_run(hpfc_rt_loop *L, volatile sig_atomic_t *stop_flag, char *err,
+                           size_t errlen)
+{
+    struct timespec ts;
+    uint64_t next;
+    hpfc_rt_reason r = HPFC_RT_RUNNING;
+    err[0] = 0;
+    if (L->cfg.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE))
+        snprintf(err, errlen, "mlockall failed: %s (continuing)", strerror(errno));
+    if (L->cfg.cpu >= 0) {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        CPU_SET((size_t)L->cfg.cpu, &set);
+        if (sched_setaffinity(0, sizeof set, &set))
+            snprintf(err, errlen, "CPU affinity %d failed: %s (continuing)", L->cfg.cpu, strerror(errno));
+    }
+    if (L->cfg.sched_fifo_prio > 0) {
+        struct sched_param sp;
+        memset(&sp, 0, sizeof sp);
+        sp.sched_priority = L->cfg.sched_fifo_prio;
+        if (sched_setscheduler(0, SCHED_FIFO, &sp))
+            snprintf(err, errlen, "SCHED_FIFO %d failed: %s (continuing)", L->cfg.sched_fifo_prio,
+                     strerror(errno));
+    }
+    next = hpfc_port_clock_ns() + L->cfg.period_ns;
+    for (;;) {
+        uint64_t now;
+        ts.tv_sec = (time_t)(next / 1000000000u);
+        ts.tv_nsec = (long)(next % 1000000000u);
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
+            if (stop_flag && *stop_flag) break;
+        }
+        now = hpfc_port_clock_ns();
+        if (stop_flag && *stop_flag)
+            begin_stop(L, HPFC_RT_REQUESTED, (double)(now - L->t0_ns) * 1e-9);
+        r = hpfc_rt_cycle(L, next, now);
+        if (r != HPFC_RT_RUNNING) break;
+        next += L->cfg.period_ns;
+        now = hpfc_port_clock_ns();
+        /* after an overrun, resume on the next deadline still ahead: never burst */
+        while (next <= now) {
+            next += L->cfg.period_ns;
+            L->stats.skipped_periods++;
+        }
+    }
+    return r;
+}
+
+static void hist_json(FILE *f, const char *name, const hpfc_rt_hist *h)
+{
+    fprintf(f, "\"%s\":{\"count\":%llu,\"min_us\":%.3f,\"mean_us\":%.3f,\"p50_us\":%.3f,"
+               "\"p99_us\":%.3f,\"p999_us\":%.3f,\"max_us\":%.3f}",
+            name, (unsigned long long)h->count, (double)h->min_ns * 1e-3,
+            h->count ? h->sum_ns / (double)h->count * 1e-3 : 0.0,
+            hpfc_rt_hist_percentile(h, 0.50) * 1e-3, hpfc_rt_hist_percentile(h, 0.99) * 1e-3,
+            hpfc_rt_hist_percentile(h, 0.999) * 1e-3, (double)h->max_ns * 1e-3);
+}
+
+void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s)
+{
+    fprintf(f, "{\"reason\":\"%s\",\"controller_status\":\"%s\",\"cycles\":%llu,"
+               "\"overruns\":%llu,\"max_overrun_streak\":%llu,\"skipped_periods\":%llu,"
+               "\"sensor_stale_cycles\":%llu,\"joint_stale_cycles\":%llu,\"nonfinite_cmds\":%llu,"
+               "\"guard_clamps\":%llu,\"invalid_samples\":%llu,\"max_abs_cmd\":%.6g,\"t_stop_begin\":%.6g,\"t_end\":%.6g,",
+            hpfc_rt_reason_str(s->reason), hpfc_status_str(s->ctrl_status),
+            (unsigned long long)s->cycles, (unsigned long long)s->overruns,
+            (unsigned long long)s->max_overrun_streak, (unsigned long long)s->skipped_periods,
+            (unsigned long long)s->sensor_stale_cycles, (unsigned long long)s->joint_stale_cycles,
+            (unsigned long long)s->nonfinite_cmds, (unsigned long long)s->guard_clamps,
+            (unsigned long long)s->invalid_samples, s->max_abs_cmd, s->t_stop_begin, s->t_end);
+    hist_json(f, "wake_latency", &s->wake_latency);
+    fprintf(f, ",");
+    hist_json(f, "compute", &s->compute);
+    fprintf(f, "}\n");
+}

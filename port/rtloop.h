@@ -1,0 +1,111 @@
+/* The real-time loop: periodic wake-ups on absolute deadlines, one controller period per
+ * wake-up, per-cycle statistics kept without allocation, and a watchdog that turns stale
+ * data, device faults, controller faults and overrun streaks into a controlled stop. */
+#ifndef HPFC_PORT_RTLOOP_H
+#define HPFC_PORT_RTLOOP_H
+
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "hpfc/hpfc.h"
+#include "port.h"
+#include "safety.h"
+
+/** Why the loop ended (or is stopping). */
+typedef enum {
+    HPFC_RT_RUNNING = 0,
+    HPFC_RT_DONE = 1,              /**< the configured duration elapsed */
+    HPFC_RT_REQUESTED = 2,         /**< the caller asked (signal, stop flag) */
+    HPFC_RT_SENSOR_STALE = 3,      /**< no sensor sample for longer than max_sensor_age */
+    HPFC_RT_JOINTS_STALE = 4,      /**< no joint state for longer than max_joint_age */
+    HPFC_RT_SENSOR_FAULT = 5,      /**< the sensor reports an unhealthy status */
+    HPFC_RT_DRIVE_FAULT = 6,       /**< a drive faults or leaves operation enabled */
+    HPFC_RT_CONTROLLER_FAULT = 7,  /**< hpfc_step returned an error (see ctrl_status) */
+    HPFC_RT_OVERRUN_STREAK = 8,    /**< too many periods in a row missed their deadline */
+    HPFC_RT_PORT_ERROR = 9,        /**< the port failed (see the port's err) */
+    HPFC_RT_FORCE_LIMIT = 10       /**< a measured force beyond the configured stop limit */
+} hpfc_rt_reason;
+
+const char *hpfc_rt_reason_str(hpfc_rt_reason r);
+
+/** Reference generator: fills ref for time t (s since the loop started). */
+typedef void (*hpfc_rt_ref_fn)(void *user, double t, hpfc_ref *ref);
+
+typedef struct {
+    uint64_t period_ns;
+    uint64_t duration_ns;          /**< 0 = until stopped */
+    uint64_t max_sensor_age_ns;    /**< watchdog: newest sensor sample older than this */
+    uint64_t max_joint_age_ns;     /**< watchdog: newest joint state older than this */
+    uint64_t joint_wait_ns;        /**< how long a cycle waits for fresh joint state */
+    int max_overrun_streak;        /**< consecutive overruns that stop the loop */
+    double Fz_stop, Fxy_stop;      /**< N, measured-force stop limits (0 = off) */
+    hpfc_cmd_kind cmd_kind;
+    int sched_fifo_prio;           /**< 0: normal scheduling; 1..99 SCHED_FIFO */
+    int lock_memory;               /**< mlockall(MCL_CURRENT | MCL_FUTURE) */
+    int cpu;                       /**< pin to this CPU, -1: no affinity */
+    double bias_time_s;            /**< software bias window at start, 0 = none */
+} hpfc_rt_cfg;
+
+/** Latency histogram: 1 us bins up to HPFC_RT_HIST_US, one overflow bin. */
+#define HPFC_RT_HIST_US 20000
+typedef struct {
+    uint64_t count;
+    uint64_t min_ns, max_ns;
+    double sum_ns;
+    uint32_t bins[HPFC_RT_HIST_US + 1];
+} hpfc_rt_hist;
+
+typedef struct {
+    uint64_t cycles, overruns, max_overrun_streak, skipped_periods;
+    uint64_t sensor_stale_cycles, joint_stale_cycles, nonfinite_cmds, guard_clamps;
+    uint64_t invalid_samples;      /**< non-finite samples dropped as invalid data */
+    hpfc_rt_hist wake_latency;     /**< actual wake-up minus deadline */
+    hpfc_rt_hist compute;          /**< wake-up to command sent */
+    hpfc_rt_reason reason;
+    hpfc_status ctrl_status;       /**< the controller's status when it caused the stop */
+    double t_stop_begin, t_end;    /**< s since start */
+    double max_abs_cmd;            /**< largest |velocity command| sent */
+} hpfc_rt_stats;
+
+/** Everything one loop holds; caller-owned (it is large: keep it static). */
+typedef struct {
+    hpfc_rt_cfg cfg;
+    hpfc_port *port;
+    hpfc_ctrl *ctrl;
+    hpfc_sensor_mount mount;
+    hpfc_guard guard;
+    hpfc_rt_ref_fn ref_fn;
+    void *ref_user;
+    hpfc_rt_stats stats;
+    hpfc_port_joints joints;
+    hpfc_port_wrench wrench;
+    int have_joints, have_wrench, started, stopping, overrun_streak;
+    uint64_t t0_ns, last_ns;
+    double bias_sum[6];
+    long bias_count;
+    FILE *log;                     /**< optional CSV per cycle */
+} hpfc_rt_loop;
+
+int hpfc_rt_init(hpfc_rt_loop *L, const hpfc_rt_cfg *cfg, hpfc_port *port, hpfc_ctrl *ctrl,
+                 const hpfc_sensor_mount *mount, const hpfc_limits *lim, hpfc_rt_ref_fn ref_fn,
+                 void *ref_user, char *err, size_t errlen);
+
+/** One cycle at time now_ns (the deadline was deadline_ns): read, check, control, guard,
+ *  send. Returns HPFC_RT_RUNNING, or the reason once the stop ramp has finished and the
+ *  final zero command was sent. Deterministic: tests drive it with their own clock. */
+hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now_ns);
+
+/** The loop proper: applies the scheduling options, sleeps on absolute deadlines
+ *  (clock_nanosleep, TIMER_ABSTIME) and runs cycles until a reason ends it; stop_flag
+ *  (may be NULL) set by a signal handler requests a controlled stop. */
+hpfc_rt_reason hpfc_rt_run(hpfc_rt_loop *L, volatile sig_atomic_t *stop_flag, char *err,
+                           size_t errlen);
+
+/** Percentile (0..1) of a histogram, ns. */
+double hpfc_rt_hist_percentile(const hpfc_rt_hist *h, double p);
+
+/** Prints the statistics as one JSON object. */
+void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s);
+
+#endif

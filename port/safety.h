@@ -1,0 +1,54 @@
+/* The last guard before a joint: turns qdd_c into a velocity (and position) command
+ * that is finite and within the configured velocity and acceleration limits, and ramps
+ * every joint to zero within a configured time once a stop is requested. */
+#ifndef HPFC_PORT_SAFETY_H
+#define HPFC_PORT_SAFETY_H
+
+#include "hpfc/config.h"
+
+typedef struct {
+    int n;
+    double v_max[HPFC_MAX_DOF];    /**< rad/s, > 0 */
+    double a_max[HPFC_MAX_DOF];    /**< rad/s^2, > 0: bounds the change of the command */
+    double stop_time_s;            /**< a stop ramps every joint to zero within this, s */
+} hpfc_limits;
+
+/** Why the guard clamped or stopped (bits of hpfc_guard_out.flags). */
+enum {
+    HPFC_GUARD_VEL_CLAMP = 1 << 0,    /**< a velocity command hit v_max */
+    HPFC_GUARD_ACC_CLAMP = 1 << 1,    /**< the command's change hit a_max dt */
+    HPFC_GUARD_NONFINITE = 1 << 2,    /**< qdd_c was not finite: the guard stopped */
+    HPFC_GUARD_STOPPING = 1 << 3,     /**< ramping to zero */
+    HPFC_GUARD_STOPPED = 1 << 4       /**< ramp finished, command is zero */
+};
+
+typedef struct {
+    hpfc_limits lim;
+    double v[HPFC_MAX_DOF];        /**< current velocity command */
+    double q[HPFC_MAX_DOF];        /**< current position command (integrated) */
+    int stopping;
+    double stop_t;                 /**< time since the stop began, s */
+    double v_stop0[HPFC_MAX_DOF];  /**< command when the stop began */
+    int q_valid;
+} hpfc_guard;
+
+typedef struct {
+    double v[HPFC_MAX_DOF];        /**< rad/s, always finite and |v| <= v_max */
+    double q[HPFC_MAX_DOF];        /**< rad, the integrated position command */
+    unsigned flags;
+} hpfc_guard_out;
+
+/** 0 when every limit is finite and positive and 1 <= n <= HPFC_MAX_DOF, else -1. */
+int hpfc_limits_check(const hpfc_limits *lim);
+
+/** Starts at rest at the measured positions q (n entries). */
+int hpfc_guard_init(hpfc_guard *g, const hpfc_limits *lim, const double *q);
+
+/** One period of length dt: v += qdd dt within the limits (or the stop ramp). A NULL or
+ *  non-finite qdd starts a stop. */
+void hpfc_guard_step(hpfc_guard *g, const double *qdd, double dt, hpfc_guard_out *out);
+
+/** Starts the stop ramp (idempotent). */
+void hpfc_guard_stop(hpfc_guard *g);
+
+#endif

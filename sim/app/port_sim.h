@@ -1,0 +1,28 @@
+/* The in-process simulation port: a simulated plant and sensor behind the port contract,
+ * advanced to the port clock on every read, so the real-time loop, the watchdog and the
+ * fault injector run against a plant exactly as against a robot. */
+#ifndef HPFC_SIM_PORT_SIM_H
+#define HPFC_SIM_PORT_SIM_H
+
+#include "plant.h"
+#include "port.h"
+#include "scenario.h"
+#include "sensor_model.h"
+
+typedef struct {
+    sim_plant plant;
+    sim_sensor sensor;
+    sim_plant_state ps;
+    double plant_dt, t_plant;
+    double qd_cmd[HPFC_MAX_DOF];
+    double reading[6];
+    uint32_t seq, wseq;
+    uint64_t t_origin;             /**< port clock at open = plant time 0 */
+    int n, open;
+} sim_port;
+
+/** Opens the scenario's plant at q0. clock (NULL: the monotonic clock) is the port's
+ *  time base; tests pass a virtual clock. */
+int sim_port_open(hpfc_port *p, sim_port *sp, const sim_scenario *sc, uint64_t (*clock)(void));
+
+#endif

@@ -1,0 +1,246 @@
+/* The real-time loop's cycle against the in-process CVODE plant on a virtual clock:
+ * a nominal E1 run, sensor loss/duplication/reordering that it rides through, and each
+ * watchdog cause ending in a controlled stop: ramp to zero within the stop time, every
+ * command finite and within the limits. Deterministic: no sleeping, no wall clock. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "port_fault.h"
+#include "port_sim.h"
+#include "reference.h"
+#include "rtloop.h"
+
+static uint64_t vclock, vextra;
+static uint64_t vnow(void) { return vclock + vextra; }
+
+static sim_scenario sc;
+static sim_port sp;
+static hpfc_port sim_p, fault_p;
+static hpfc_fault_port fp;
+static hpfc_ctrl ctrl;
+static hpfc_rt_loop L;
+static hpfc_pose tcp0;
+
+static void ref_fn(void *user, double t, hpfc_ref *ref)
+{
+    (void)user;
+    sim_reference(&sc, &tcp0, t, ref);
+}
+
+typedef struct {
+    hpfc_rt_reason reason;
+    double max_fxy_true, max_dfz_after, t_stop_begin, t_end, max_cmd;
+    int overlimit, nonfinite;
+} run_out;
+
+#define PERIOD_NS 20000000u
+#define STOP_TIME 0.3
+
+static void run(const hpfc_fault_cfg *fc, double duration, uint64_t overrun_from_ns, run_out *o)
+{
+    char err[300];
+    hpfc_chain chain;
+    hpfc_sensor_mount mount;
+    hpfc_limits lim;
+    hpfc_rt_cfg cfg;
+    uint64_t k;
+    int i;
+    memset(o, 0, sizeof *o);
+    assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+    if (sim_scenario_load(&sc, "sim/scenarios/e1_circle_obstacle.ini", err, sizeof err)) fail_msg("%s", err);
+    sc.plant = SIM_PLANT_CVODE;
+    vclock = 1000000000u;
+    vextra = 0;
+    assert_int_equal(sim_port_open(&sim_p, &sp, &sc, vnow), HPFC_PORT_OK);
+    assert_int_equal(hpfc_port_fault_open(&fault_p, &fp, &sim_p, fc), HPFC_PORT_OK);
+    assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
+    assert_int_equal(hpfc_kin_fk(&chain, sc.q0, &tcp0), HPFC_OK);
+    assert_int_equal(hpfc_init(&ctrl, &chain, &sc.params, NULL), HPFC_OK);
+    assert_int_equal(hpfc_sensor_mount_from_chain(&chain, &mount), HPFC_OK);
+    lim.n = chain.n;
+    for (i = 0; i < chain.n; ++i) {
+        lim.v_max[i] = chain.joint[i].vel_max;
+        lim.a_max[i] = 10.0;
+    }
+    lim.stop_time_s = STOP_TIME;
+    memset(&cfg, 0, sizeof cfg);
+    cfg.period_ns = PERIOD_NS;
+    cfg.duration_ns = (uint64_t)(duration * 1e9);
+    cfg.max_sensor_age_ns = 100000000u;
+    cfg.max_joint_age_ns = 100000000u;
+    cfg.max_overrun_streak = 5;
+    cfg.Fz_stop = 100.0;
+    cfg.Fxy_stop = 50.0;
+    cfg.cmd_kind = HPFC_CMD_VELOCITY;
+    cfg.cpu = -1;
+    cfg.bias_time_s = 0.1;
+    if (hpfc_rt_init(&L, &cfg, &fault_p, &ctrl, &mount, &lim, ref_fn, NULL, err, sizeof err))
+        fail_msg("%s", err);
+    for (k = 0; k < 100000; ++k) {
+        hpfc_rt_reason r;
+        uint64_t deadline = vclock;
+        double t = (double)(vclock - 1000000000u) * 1e-9;
+        vextra = (overrun_from_ns && vclock - 1000000000u >= overrun_from_ns) ? 2 * PERIOD_NS : 0;
+        r = hpfc_rt_cycle(&L, deadline, vclock);
+        for (i = 0; i < chain.n; ++i) {
+            double v = sp.qd_cmd[i];
+            if (!isfinite(v)) o->nonfinite++;
+            if (fabs(v) > lim.v_max[i] + 1e-12) o->overlimit++;
+            if (fabs(v) > o->max_cmd) o->max_cmd = fabs(v);
+        }
+        {
+            double fx = sp.ps.contact_F[0] + sp.ps.obstacle_F[0], fy = sp.ps.contact_F[1] + sp.ps.obstacle_F[1];
+            o->max_fxy_true = fmax(o->max_fxy_true, hypot(fx, fy));
+            if (t > 1.5 && !L.stopping) o->max_dfz_after = fmax(o->max_dfz_after, fabs(-sp.ps.contact_F[2] - 15.0));
+        }
+        if (r != HPFC_RT_RUNNING) {
+            o->reason = r;
+            break;
+        }
+        vclock += PERIOD_NS;
+    }
+    o->t_stop_begin = L.stats.t_stop_begin;
+    o->t_end = L.stats.t_end;
+    /* after the end the arm is commanded to rest */
+    for (i = 0; i < chain.n; ++i) assert_true(sp.qd_cmd[i] == 0.0);
+    sim_p.ops->close(&sim_p);
+    print_message("reason '%s' at %.2f s (ramp done %.2f s), max true Fxy %.2f N, max|dFz| %.2f N, "
+                  "max |cmd| %.3f rad/s, invalid %llu, clamps %llu; injected drop %llu dup %llu old %llu\n",
+                  hpfc_rt_reason_str(o->reason), o->t_stop_begin, o->t_end, o->max_fxy_true,
+                  o->max_dfz_after, o->max_cmd, (unsigned long long)L.stats.invalid_samples,
+                  (unsigned long long)L.stats.guard_clamps, (unsigned long long)fp.counts.dropped,
+                  (unsigned long long)fp.counts.duplicated, (unsigned long long)fp.counts.reordered);
+    assert_int_equal(o->nonfinite, 0);
+    assert_int_equal(o->overlimit, 0);
+    assert_int_equal((int)L.stats.nonfinite_cmds, 0);
+    /* the ramp: from the stop to zero within the stop time plus one period */
+    assert_true(o->t_end - o->t_stop_begin <= STOP_TIME + 0.021);
+}
+
+static void test_nominal(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_DONE);
+    assert_true(o.t_stop_begin >= 10.0 - 1e-9);
+    assert_true(o.max_fxy_true <= 22.0);
+    assert_true(o.max_dfz_after <= 2.0);
+}
+
+static void test_rides_through_loss(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    fc.seed = 7;
+    fc.sensor_drop_p = 0.05;
+    fc.sensor_dup_p = 0.05;
+    fc.sensor_old_p = 0.05;
+    fc.joint_drop_p = 0.05;
+    fc.nan_at = 2000000000u;          /* one NaN sample: dropped as invalid */
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_DONE);
+    assert_true(fp.counts.dropped > 10 && fp.counts.duplicated > 10 && fp.counts.reordered > 10);
+    assert_int_equal((int)L.stats.invalid_samples, 1);
+    assert_true(o.max_fxy_true <= 22.0);
+    assert_true(o.max_dfz_after <= 2.5);
+}
+
+static void test_sensor_dropout_stops(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    fc.dropout_t0 = 3000000000u;
+    fc.dropout_t1 = 3200000000u;      /* 200 ms, twice the allowed age */
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_SENSOR_STALE);
+    /* the last sample before the dropout is at most one period old at 3.0 s */
+    assert_true(o.t_stop_begin > 3.08 && o.t_stop_begin < 3.14);
+}
+
+static void test_short_dropout_rides(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    fc.dropout_t0 = 3000000000u;
+    fc.dropout_t1 = 3060000000u;      /* 60 ms: within the 100 ms age limit */
+    run(&fc, 6.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_DONE);
+}
+
+static void test_stale_and_joints(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    fc.stale_t0 = 2000000000u;        /* the interface repeats its last, old sample */
+    fc.stale_t1 = 9000000000u;
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_SENSOR_STALE);
+    memset(&fc, 0, sizeof fc);
+    fc.joint_dropout_t0 = 2000000000u; /* the robot side went silent: as a killed plant */
+    fc.joint_dropout_t1 = 9000000000u;
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_JOINTS_STALE);
+}
+
+static void test_device_faults(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    fc.joint_fault_at = 2000000000u;
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_DRIVE_FAULT);
+    assert_true(fabs(o.t_stop_begin - 2.0) < 0.021);
+    memset(&fc, 0, sizeof fc);
+    fc.joint_disable_at = 2500000000u;  /* a drive leaves operation enabled */
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_DRIVE_FAULT);
+    memset(&fc, 0, sizeof fc);
+    fc.sensor_unhealthy_at_set = 1;
+    fc.sensor_unhealthy_at = 1500000000u;
+    run(&fc, 10.0, 0, &o);
+    assert_int_equal((int)o.reason, (int)HPFC_RT_SENSOR_FAULT);
+}
+
+static void test_overrun_streak(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    run(&fc, 10.0, 3000000000u, &o);   /* from 3 s every cycle takes two periods */
+    assert_int_equal((int)o.reason, (int)HPFC_RT_OVERRUN_STREAK);
+    assert_true(L.stats.overruns >= 5);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_nominal),
+        cmocka_unit_test(test_rides_through_loss),
+        cmocka_unit_test(test_sensor_dropout_stops),
+        cmocka_unit_test(test_short_dropout_rides),
+        cmocka_unit_test(test_stale_and_joints),
+        cmocka_unit_test(test_device_faults),
+        cmocka_unit_test(test_overrun_streak),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
