@@ -266,6 +266,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             return 0;
         }
         if (!strcmp(key, "wc_hz")) return num1(v, &s->sensor.wc_hz, 0.0, 1e5, err, errlen);
+        if (!strcmp(key, "rate_hz")) return num1(v, &s->sensor.rate_hz, 1.0, 1e5, err, errlen);
     } else if (!strcmp(sec, "metrics")) {
         if (!strcmp(key, "obstacle_area")) {
             double *a;

@@ -47,8 +47,15 @@ void sim_sensor_init(sim_sensor *s, const sim_sensor_cfg *cfg, unsigned long lon
 
 void sim_sensor_sample(sim_sensor *s, const double w[6], double dt, double out[6])
 {
-    double x[6], a = 1.0;
+    double x[6], a = 1.0, Tsmp = s->cfg.rate_hz > 0.0 ? 1.0 / s->cfg.rate_hz : 0.0;
     int i, sat = 0;
+    s->since += dt;
+    if (s->primed && s->since + 1e-12 < Tsmp) {
+        for (i = 0; i < 6; ++i) out[i] = s->y[i];
+        return;
+    }
+    dt = s->primed ? s->since : dt;
+    s->since = 0.0;
     for (i = 0; i < 6; ++i) {
         double v = w[i] + s->cfg.bias[i];
         if (s->cfg.noise[i] > 0.0) v += s->cfg.noise[i] * nrand(&s->rng);

@@ -18,6 +18,7 @@ typedef struct {
     unsigned long long rng;
     int primed;
     int saturated;          /**< samples with a saturated channel since creation */
+    double since;           /**< time since the last conversion, s */
     double y[6];            /**< filter output = current reading */
 } sim_sensor;
 
@@ -27,8 +28,9 @@ void sim_sensor_default(sim_sensor_cfg *cfg);
 
 void sim_sensor_init(sim_sensor *s, const sim_sensor_cfg *cfg, unsigned long long seed);
 
-/** One sample of the true load w (sensor frame, ATI sign) taken dt after the previous
- *  one; returns the filtered reading in out (may alias s->y). */
+/** Offers the true load w (sensor frame, ATI sign) dt after the previous call. The
+ *  sensor converts at rate_hz: when a conversion is due the reading is updated, otherwise
+ *  the last one is held, as a sampled sensor does. out (may alias s->y) gets the reading. */
 void sim_sensor_sample(sim_sensor *s, const double w[6], double dt, double out[6]);
 
 #endif
