@@ -93,9 +93,9 @@ $(BUILD)/obj/tests/support/%.o: tests/support/%.c $(wildcard include/hpfc/*.h te
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Itests/support $(HOST_CFLAGS) -c $< -o $@
 
-$(BUILD)/obj/sim/common/%.o: sim/common/%.c $(wildcard include/hpfc/*.h sim/common/*.h)
+$(BUILD)/obj/sim/common/%.o: sim/common/%.c $(wildcard include/hpfc/*.h sim/common/*.h port/prng.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) -c $< -o $@
 
 $(BUILD)/obj/sim/plants/%.o: sim/plants/%.c $(wildcard include/hpfc/*.h sim/common/*.h sim/plants/*.h)
 	@mkdir -p $(dir $@)

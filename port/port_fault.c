@@ -5,14 +5,7 @@
 #include <math.h>
 #include <string.h>
 
-static double urand(unsigned long long *s)
-{
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
+#include "prng.h"
 
 static int in_window(uint64_t t, uint64_t t0, uint64_t t1) { return t1 > t0 && t >= t0 && t < t1; }
 
@@ -34,7 +27,7 @@ static int f_read_joints(hpfc_port *p, hpfc_port_joints *out, uint64_t timeout_n
     p->stats = fp->inner->stats;
     if (r != HPFC_PORT_OK) return r;
     if (in_window(t, fp->cfg.joint_dropout_t0, fp->cfg.joint_dropout_t1) ||
-        (fp->cfg.joint_drop_p > 0.0 && urand(&fp->rng) < fp->cfg.joint_drop_p)) {
+        (fp->cfg.joint_drop_p > 0.0 && hpfc_prng_uniform(&fp->rng) < fp->cfg.joint_drop_p)) {
         fp->counts.joint_dropped++;
         return HPFC_PORT_NO_DATA;
     }
@@ -53,7 +46,7 @@ static int f_read_wrench(hpfc_port *p, hpfc_port_wrench *out)
     p->stats = fp->inner->stats;
     if (r != HPFC_PORT_OK) return r;
     if (in_window(t, c->dropout_t0, c->dropout_t1) ||
-        (c->sensor_drop_p > 0.0 && urand(&fp->rng) < c->sensor_drop_p)) {
+        (c->sensor_drop_p > 0.0 && hpfc_prng_uniform(&fp->rng) < c->sensor_drop_p)) {
         fp->counts.dropped++;
         return HPFC_PORT_NO_DATA;
     }
@@ -66,12 +59,12 @@ static int f_read_wrench(hpfc_port *p, hpfc_port_wrench *out)
         fp->counts.frozen++;
         for (i = 0; i < 6; ++i) w.w[i] = fp->last.w[i];
     }
-    if (fp->have_last && c->sensor_dup_p > 0.0 && urand(&fp->rng) < c->sensor_dup_p) {
+    if (fp->have_last && c->sensor_dup_p > 0.0 && hpfc_prng_uniform(&fp->rng) < c->sensor_dup_p) {
         fp->counts.duplicated++;
         *out = fp->last;
         return HPFC_PORT_OK;
     }
-    if (fp->have_prev && c->sensor_old_p > 0.0 && urand(&fp->rng) < c->sensor_old_p) {
+    if (fp->have_prev && c->sensor_old_p > 0.0 && hpfc_prng_uniform(&fp->rng) < c->sensor_old_p) {
         fp->counts.reordered++;
         *out = fp->prev;
         return HPFC_PORT_OK;

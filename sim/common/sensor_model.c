@@ -5,6 +5,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "prng.h"
+
 void sim_sensor_default(sim_sensor_cfg *c)
 {
     int i;
@@ -21,21 +23,6 @@ void sim_sensor_default(sim_sensor_cfg *c)
     c->range[3] = c->range[4] = 6.0;
     c->range[5] = 3.4;
     c->wc_hz = 73.0;
-}
-
-static double urand(unsigned long long *s)
-{
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    z ^= z >> 31;
-    return ((double)(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-}
-
-static double nrand(unsigned long long *s)
-{
-    double u1 = urand(s), u2 = urand(s);
-    return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
 }
 
 void sim_sensor_init(sim_sensor *s, const sim_sensor_cfg *cfg, unsigned long long seed)
@@ -58,7 +45,7 @@ void sim_sensor_sample(sim_sensor *s, const double w[6], double dt, double out[6
     s->since = 0.0;
     for (i = 0; i < 6; ++i) {
         double v = w[i] + s->cfg.bias[i];
-        if (s->cfg.noise[i] > 0.0) v += s->cfg.noise[i] * nrand(&s->rng);
+        if (s->cfg.noise[i] > 0.0) v += s->cfg.noise[i] * hpfc_prng_normal(&s->rng);
         if (s->cfg.range[i] > 0.0 && fabs(v) > s->cfg.range[i]) {
             v = v > 0.0 ? s->cfg.range[i] : -s->cfg.range[i];
             sat = 1;

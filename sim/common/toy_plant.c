@@ -6,22 +6,7 @@
 #include <math.h>
 #include <string.h>
 
-static double rng_u(unsigned long long *s)
-{
-    /* splitmix64: deterministic and good enough for sensor noise. */
-    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
-
-static double rng_n(unsigned long long *s)
-{
-    double u1 = rng_u(s), u2 = rng_u(s);
-    if (u1 < 1e-300) u1 = 1e-300;
-    return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
-}
+#include "prng.h"
 
 int toy_plant_init(toy_plant *t, const hpfc_chain *chain, const double *q)
 {
@@ -133,7 +118,7 @@ void toy_plant_wrench(toy_plant *t, double Fout[6])
         Fout[3 + i] = k.tcp.R[0][i] * T[0] + k.tcp.R[1][i] * T[1] + k.tcp.R[2][i] * T[2];
     }
     if (t->noise_F > 0.0)
-        for (i = 0; i < 3; ++i) Fout[i] += t->noise_F * rng_n(&t->rng);
+        for (i = 0; i < 3; ++i) Fout[i] += t->noise_F * hpfc_prng_normal(&t->rng);
     if (t->noise_T > 0.0)
-        for (i = 3; i < 6; ++i) Fout[i] += t->noise_T * rng_n(&t->rng);
+        for (i = 3; i < 6; ++i) Fout[i] += t->noise_T * hpfc_prng_normal(&t->rng);
 }
