@@ -16,7 +16,8 @@ typedef enum {
     HPFC_PORT_E_ARG = -1,         /**< bad argument or configuration */
     HPFC_PORT_E_IO = -2,          /**< the OS refused (socket, bind, send): see err */
     HPFC_PORT_E_PROTO = -3,       /**< a malformed or unexpected message was received */
-    HPFC_PORT_E_TIMEOUT = -4,     /**< a handshake or start command got no answer */
+    HPFC_PORT_E_TIMEOUT = -4,     /**< a handshake or start command got no answer, or a
+                                       stream fell silent for longer than its timeout */
     HPFC_PORT_E_DEVICE = -5,      /**< the device reports a fault (drive fault, sensor status) */
     HPFC_PORT_E_STATE = -6        /**< called in the wrong state (not open, not enabled) */
 } hpfc_port_result;
