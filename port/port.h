@@ -28,12 +28,17 @@ const char *hpfc_port_result_str(int r);
 typedef struct {
     uint64_t t_ns;                 /**< monotonic time of reception (port clock) */
     uint32_t seq;                  /**< the robot's cycle counter (echoed in commands) */
+    uint32_t robot_flags;          /**< HPFC_PORT_ROBOT_STOPPED: the robot side stopped on
+                                        its own (miss counter, stop request, fault) */
+    uint32_t robot_missed;         /**< the robot side's miss count, 0 if not reported */
     int n;
     double q[HPFC_MAX_DOF];        /**< rad */
     double qd[HPFC_MAX_DOF];       /**< rad/s */
     uint32_t enabled_mask;         /**< bit i: joint i is enabled and follows commands */
     uint32_t fault_mask;           /**< bit i: joint i reports a fault */
 } hpfc_port_joints;
+
+#define HPFC_PORT_ROBOT_STOPPED 0x1u
 
 /** One force/torque sample in the sensor's own frame and sign (the load on the sensor). */
 typedef struct {
@@ -59,14 +64,17 @@ typedef struct {
     hpfc_cmd_kind kind;
     int n;
     double v[HPFC_MAX_DOF];
-    uint32_t echo_seq;             /**< seq of the joint state this command answers */
+    uint32_t echo_seq;             /**< seq of the joint state this command answers (a
+                                        transport may echo its last state read instead:
+                                        the same in a read-then-write loop) */
     int stop;                      /**< 1: the controller stops; the robot side must halt */
 } hpfc_port_cmd;
 
 typedef struct hpfc_port hpfc_port;
 
 /** The table a transport fills. Every function returns a hpfc_port_result and writes a
- *  reason into port->err on an error. None blocks longer than its timeout. */
+ *  reason into port->err on an error. None blocks longer than its timeout (within
+ *  poll()'s 1 ms resolution). */
 typedef struct {
     const char *name;
     /** Latest joint state, waiting up to timeout_ns for one newer than the last read. */

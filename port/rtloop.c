@@ -195,7 +195,8 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
         if (L->have_wrench && !L->wrench.healthy) begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
         if (L->have_joints) {
             uint32_t all = (n >= 32) ? 0xFFFFFFFFu : ((1u << n) - 1u);
-            if (L->joints.fault_mask || (L->joints.enabled_mask & all) != all)
+            if (L->joints.fault_mask || (L->joints.enabled_mask & all) != all ||
+                (L->joints.robot_flags & HPFC_PORT_ROBOT_STOPPED))
                 begin_stop(L, HPFC_RT_DRIVE_FAULT, t);
         }
     }
