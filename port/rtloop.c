@@ -221,7 +221,8 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
                 in.qd[i] = L->joints.qd[i];
             }
             st = hpfc_wrench_to_tcp(&L->mount, L->wrench.w, in.wrench);
-            L->ref_fn(L->ref_user, t, &in.ref);
+            /* the reference's clock starts with control, after the bias window */
+            L->ref_fn(L->ref_user, t - c->bias_time_s, &in.ref);
             in.dt = dt;
             if (st == HPFC_OK) st = hpfc_step(L->ctrl, &in, &out);
             ran = 1;
@@ -267,6 +268,7 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
         g.flags |= HPFC_GUARD_STOPPED; /* never commanded anything: nothing to ramp */
     }
     log_row(L, t, &in, &out, &g, ran);
+    if (L->on_cycle) L->on_cycle(L->on_cycle_user, t, &in, &out, ran, g.v, g.flags);
 
     /* overrun: this cycle ended after the next deadline */
     {

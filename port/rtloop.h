@@ -29,8 +29,15 @@ typedef enum {
 
 const char *hpfc_rt_reason_str(hpfc_rt_reason r);
 
-/** Reference generator: fills ref for time t (s since the loop started). */
+/** Reference generator: fills ref for time t (s since control started, i.e. after the
+ *  bias window). */
 typedef void (*hpfc_rt_ref_fn)(void *user, double t, hpfc_ref *ref);
+
+/** Optional observer, called at the end of every cycle: the controller's input and
+ *  output when it ran (ran = 1), the command sent (v), and the guard's flags. */
+typedef void (*hpfc_rt_cycle_fn)(void *user, double t, const hpfc_input *in,
+                                 const hpfc_output *out, int ran, const double *v,
+                                 unsigned guard_flags);
 
 typedef struct {
     uint64_t period_ns;
@@ -85,6 +92,8 @@ typedef struct {
     double bias_sum[6];
     long bias_count;
     FILE *log;                     /**< optional CSV per cycle */
+    hpfc_rt_cycle_fn on_cycle;     /**< optional observer (metrics, plots) */
+    void *on_cycle_user;
 } hpfc_rt_loop;
 
 int hpfc_rt_init(hpfc_rt_loop *L, const hpfc_rt_cfg *cfg, hpfc_port *port, hpfc_ctrl *ctrl,

@@ -1,0 +1,256 @@
+/* hpfc-plant: serves a simulated plant in real time over the robot's protocols, so the
+ * controller runs in its own process exactly as on the robot: an ATI RDT sensor on UDP
+ * and the HPJ joint server on UDP, both on loopback by default. Ends on SIGINT/SIGTERM
+ * or after --duration, printing one JSON line of what it served. */
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hpfc/robots.h"
+#include "jproto_server.h"
+#include "plant.h"
+#include "rdt_server.h"
+#include "scenario.h"
+#include "sensor_model.h"
+
+static volatile sig_atomic_t stop_flag;
+static void on_signal(int sig) { (void)sig; stop_flag = 1; }
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: hpfc-plant [options] [SCENARIO.ini]\n"
+            "  --plant ode|cvode        plant (scenario run.plant)\n"
+            "  --duration S             serve this long (default: until SIGINT/SIGTERM)\n"
+            "  --bind ADDR              listen address (127.0.0.1)\n"
+            "  --sensor-port P          RDT sensor port (49152)\n"
+            "  --joint-port P           HPJ joint port (49200)\n"
+            "  --cycle-ms N             robot cycle: a joint state every N plant steps of 1 ms (4)\n"
+            "  --cpf X --cpt X          counts per N and per N m of the simulated sensor (1e6)\n"
+            "  --max-missed N           cycles without a command before the robot side stops (20)\n"
+            "  --sensor-drop P          permille of sensor records lost (0)\n"
+            "  --sensor-dup P           permille duplicated (0)\n"
+            "  --sensor-reorder P       permille reordered (0)\n"
+            "  --sensor-dropout T,L     no sensor records from T s for L s\n"
+            "  --stop-decel A           rad/s^2 of the robot side's own stop ramp (2)\n"
+            "  --set SECTION.KEY=VAL    scenario override\n"
+            "  --quiet                  no start-up line\n");
+}
+
+static int num(const char *s, double lo, double hi, double *out)
+{
+    char *e;
+    double v;
+    errno = 0;
+    v = strtod(s, &e);
+    if (e == s || *e || errno || !isfinite(v) || v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+static uint64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+int main(int argc, char **argv)
+{
+    static sim_scenario sc;
+    sim_plant plant;
+    sim_plant_state ps;
+    sim_sensor sensor;
+    hpfc_rdt_server rdt;
+    hpfc_rdt_server_config rc;
+    hpfc_jproto_server js;
+    hpfc_jproto_server_config jc;
+    hpfc_chain chain;
+    char err[300];
+    const char *scen = NULL, *bind_addr = "127.0.0.1";
+    double duration = 0.0, cycle_ms = 4.0, cpf = 1e6, cpt = 1e6, max_missed = 20.0;
+    double drop = 0, dup = 0, reorder = 0, dropout_t = -1.0, dropout_len = 0.0, decel = 2.0;
+    double sport = 49152, jport = 49200, qd_cmd[HPFC_MAX_DOF] = {0}, reading[6];
+    int i, quiet = 0, pass;
+    uint64_t k, t0, next;
+    unsigned long long records = 0, states = 0;
+
+    if (sim_scenario_default(&sc, err, sizeof err)) {
+        fprintf(stderr, "hpfc-plant: %s\n", err);
+        return 2;
+    }
+    for (pass = 0; pass < 2; ++pass) {
+        for (i = 1; i < argc; ++i) {
+            const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+            int bad = 0;
+            if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+                usage(stdout);
+                return 0;
+            }
+            if (!strcmp(a, "--quiet")) {
+                quiet = 1;
+                continue;
+            }
+            if (a[0] != '-') {
+                if (pass == 0) {
+                    if (scen) {
+                        fprintf(stderr, "hpfc-plant: more than one scenario\n");
+                        return 2;
+                    }
+                    scen = a;
+                    if (sim_scenario_load(&sc, scen, err, sizeof err)) {
+                        fprintf(stderr, "hpfc-plant: %s\n", err);
+                        return 2;
+                    }
+                }
+                continue;
+            }
+            if (!v) {
+                fprintf(stderr, "hpfc-plant: %s needs a value\n", a);
+                usage(stderr);
+                return 2;
+            }
+            ++i;
+            if (pass == 0) continue;
+            if (!strcmp(a, "--plant")) {
+                char b[64];
+                snprintf(b, sizeof b, "run.plant=%s", v);
+                bad = sim_scenario_set(&sc, b, err, sizeof err);
+            } else if (!strcmp(a, "--set")) {
+                bad = sim_scenario_set(&sc, v, err, sizeof err);
+            } else if (!strcmp(a, "--duration")) {
+                bad = num(v, 0.0, 1e7, &duration);
+            } else if (!strcmp(a, "--bind")) {
+                bind_addr = v;
+            } else if (!strcmp(a, "--sensor-port")) {
+                bad = num(v, 1, 65535, &sport);
+            } else if (!strcmp(a, "--joint-port")) {
+                bad = num(v, 1, 65535, &jport);
+            } else if (!strcmp(a, "--cycle-ms")) {
+                bad = num(v, 1, 100, &cycle_ms) || cycle_ms != floor(cycle_ms);
+            } else if (!strcmp(a, "--cpf")) {
+                bad = num(v, 1e-6, 1e12, &cpf);
+            } else if (!strcmp(a, "--cpt")) {
+                bad = num(v, 1e-6, 1e12, &cpt);
+            } else if (!strcmp(a, "--max-missed")) {
+                bad = num(v, 1, 100000, &max_missed);
+            } else if (!strcmp(a, "--sensor-drop")) {
+                bad = num(v, 0, 1000, &drop);
+            } else if (!strcmp(a, "--sensor-dup")) {
+                bad = num(v, 0, 1000, &dup);
+            } else if (!strcmp(a, "--sensor-reorder")) {
+                bad = num(v, 0, 1000, &reorder);
+            } else if (!strcmp(a, "--stop-decel")) {
+                bad = num(v, 0.01, 100, &decel);
+            } else if (!strcmp(a, "--sensor-dropout")) {
+                bad = sscanf(v, "%lf,%lf", &dropout_t, &dropout_len) != 2 || dropout_t < 0 || dropout_len <= 0;
+            } else {
+                fprintf(stderr, "hpfc-plant: unknown option '%s'\n", a);
+                usage(stderr);
+                return 2;
+            }
+            if (bad) {
+                fprintf(stderr, "hpfc-plant: bad value for %s: '%s'%s%s\n", a, v, err[0] ? " - " : "", err);
+                return 2;
+            }
+        }
+    }
+    if (fabs(sc.plant_dt - 0.001) > 1e-12) {
+        fprintf(stderr, "hpfc-plant: serves plants at a 1 ms step (scenario plant_dt %g)\n", sc.plant_dt);
+        return 2;
+    }
+    if (hpfc_robot_sawyer(&chain) != HPFC_OK) return 3;
+    memset(&plant, 0, sizeof plant);
+    if ((sc.plant == SIM_PLANT_CVODE ? sim_plant_cvode_create(&plant, &sc.scene, &chain, sc.q0)
+                                     : sim_plant_ode_create(&plant, &sc.scene, &chain, sc.q0))) {
+        fprintf(stderr, "hpfc-plant: plant: %s\n", plant.err);
+        return 3;
+    }
+    sim_sensor_init(&sensor, &sc.sensor, sc.seed);
+    hpfc_rdt_server_config_default(&rc);
+    rc.bind_addr = bind_addr;
+    rc.port = (uint16_t)sport;
+    rc.scale.counts_per_force = cpf;
+    rc.scale.counts_per_torque = cpt;
+    rc.drop_permille = (uint32_t)drop;
+    rc.dup_permille = (uint32_t)dup;
+    rc.reorder_permille = (uint32_t)reorder;
+    rc.seed = sc.seed;
+    if (hpfc_rdt_server_open(&rdt, &rc)) {
+        fprintf(stderr, "hpfc-plant: sensor server on %s:%u failed\n", bind_addr, (unsigned)rc.port);
+        plant.destroy(&plant);
+        return 3;
+    }
+    hpfc_jproto_server_config_default(&jc);
+    jc.bind_addr = bind_addr;
+    jc.port = (uint16_t)jport;
+    jc.n = chain.n;
+    jc.max_missed = (uint32_t)max_missed;
+    if (hpfc_jproto_server_open(&js, &jc)) {
+        fprintf(stderr, "hpfc-plant: joint server on %s:%u failed: %s\n", bind_addr, (unsigned)jc.port, js.err);
+        hpfc_rdt_server_close(&rdt);
+        plant.destroy(&plant);
+        return 3;
+    }
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    if (!quiet)
+        fprintf(stderr, "hpfc-plant: %s plant, sensor (RDT) on %s:%u, joints (HPJ) on %s:%u, cycle %g ms\n",
+                sc.plant == SIM_PLANT_CVODE ? "cvode" : "ode", bind_addr, (unsigned)rc.port, bind_addr,
+                (unsigned)jc.port, cycle_ms);
+    if (plant.read(&plant, &ps)) return 3;
+    t0 = now_ns();
+    next = t0;
+    for (k = 0; !stop_flag; ++k) {
+        struct timespec ts;
+        hpfc_jproto_active_cmd cmd;
+        double t = (double)k * sc.plant_dt;
+        if (duration > 0.0 && t >= duration) break;
+        next += 1000000u;
+        ts.tv_sec = (time_t)(next / 1000000000u);
+        ts.tv_nsec = (long)(next % 1000000000u);
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR && !stop_flag) {
+        }
+        (void)hpfc_rdt_server_poll(&rdt);
+        (void)hpfc_jproto_server_poll(&js);
+        hpfc_jproto_server_command(&js, &cmd);
+        for (i = 0; i < chain.n; ++i) {
+            if (cmd.mode == HPFC_JPROTO_MODE_VELOCITY) {
+                qd_cmd[i] = cmd.v[i];
+            } else {
+                /* holding or stopped: the robot side's own ramp to rest */
+                double dv = decel * sc.plant_dt;
+                qd_cmd[i] = fabs(qd_cmd[i]) <= dv ? 0.0 : qd_cmd[i] - (qd_cmd[i] > 0 ? dv : -dv);
+            }
+        }
+        if (plant.step(&plant, qd_cmd, sc.plant_dt) || plant.read(&plant, &ps)) {
+            fprintf(stderr, "hpfc-plant: plant failed: %s\n", plant.err);
+            break;
+        }
+        sim_sensor_sample(&sensor, ps.wrench_s, sc.plant_dt, reading);
+        if (!(dropout_t >= 0.0 && t >= dropout_t && t < dropout_t + dropout_len))
+            if (hpfc_rdt_server_sample(&rdt, reading, 0u, (uint32_t)k) == HPFC_PORT_OK) records++;
+        if (k % (uint64_t)cycle_ms == 0) {
+            uint32_t all = (1u << chain.n) - 1u;
+            if (hpfc_jproto_server_send_state(&js, ps.q, ps.qd, all, 0u, now_ns() - t0) == HPFC_PORT_OK)
+                states++;
+        }
+    }
+    {
+        int reason = 0, stopped = hpfc_jproto_server_stopped(&js, &reason);
+        printf("{\"sim_seconds\":%.3f,\"wall_seconds\":%.3f,\"records_sent\":%llu,\"states_sent\":%llu,"
+               "\"commands_accepted\":%llu,\"missed_cycles\":%llu,\"robot_stops\":%llu,"
+               "\"stopped\":%d,\"stop_reason\":%d}\n",
+               (double)k * sc.plant_dt, (double)(now_ns() - t0) * 1e-9, records, states,
+               (unsigned long long)js.stats.accepted, (unsigned long long)js.stats.missed_cycles,
+               (unsigned long long)js.stats.stops, stopped, reason);
+    }
+    hpfc_jproto_server_close(&js);
+    hpfc_rdt_server_close(&rdt);
+    plant.destroy(&plant);
+    return 0;
+}
