@@ -62,7 +62,7 @@ SIMA_EXTRA := $(PFILE_OBJ)
 TOOLS_CORE := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
 TOOLS := $(TOOLS_CORE) $(BUILD)/hpfc-sim $(BUILD)/hpfc-plant $(BUILD)/hpfc-run
 
-.PHONY: all lib port-lib test demo compare toy-demo install clean help deps deps-sim deps-test check-static tools
+.PHONY: all lib port-lib test demo compare rt-bench toy-demo install clean help deps deps-sim deps-test check-static tools
 # Support objects are shared by every test binary: keep them between links.
 .SECONDARY: $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ) $(PORT_OBJ)
 all: lib $(TOOLS_CORE)
@@ -76,6 +76,7 @@ help:
 	@echo "  test     install test deps if root, build and run every test, static checks"
 	@echo "  demo     E1 (circle + obstacle) on the ODE plant: log, metrics, plots in results/"
 	@echo "  compare  all ten commutation variants on E1, both plants: results/compare.md"
+	@echo "  rt-bench loop wake-up latency at 1 ms (SCHED_FIFO) beside cyclictest, 60 s each"
 	@echo "  toy-demo the ten variants on the ideal toy plant (no simulator needed)"
 	@echo "  install  headers and library into \$$(DESTDIR)\$$(PREFIX)"
 	@echo "  clean    remove $(BUILD)/"
@@ -177,6 +178,12 @@ demo: deps-sim
 compare: deps-sim
 	@$(MAKE) --no-print-directory $(BUILD)/hpfc-sim
 	@sh tools/compare.sh $(BUILD) results/compare.md
+
+# Loop latency at 1 ms beside cyclictest (benchmark, not test): RT_BENCH_SECONDS=60
+RT_BENCH_SECONDS ?= 60
+rt-bench: deps-sim
+	@$(MAKE) --no-print-directory $(BUILD)/hpfc-plant $(BUILD)/hpfc-run
+	@sh tools/rt_bench.sh $(BUILD) $(RT_BENCH_SECONDS)
 
 toy-demo: deps
 	@$(MAKE) --no-print-directory $(BUILD)/hpfc-toy-demo
