@@ -10,6 +10,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "can_io.h"
+#include "cia402_drive_emu.h"
 #include "hpfc/robots.h"
 #include "jproto_server.h"
 #include "plant.h"
@@ -37,6 +39,9 @@ static void usage(FILE *f)
             "  --sensor-reorder P       permille reordered (0)\n"
             "  --sensor-dropout T,L     no sensor records from T s for L s\n"
             "  --stop-decel A           rad/s^2 of the robot side's own stop ramp (2)\n"
+            "  --can IFACE              also emulate CiA 402 drives (nodes 1..7) on this CAN interface;\n"
+            "                           the CAN command wins over HPJ while the drives are enabled\n"
+            "  --counts-per-rad X       drive position units per rad (100000; velocity: per rad/s)\n"
             "  --set SECTION.KEY=VAL    scenario override\n"
             "  --quiet                  no start-up line\n");
 }
@@ -71,7 +76,10 @@ int main(int argc, char **argv)
     hpfc_jproto_server_config jc;
     hpfc_chain chain;
     char err[300];
-    const char *scen = NULL, *bind_addr = "127.0.0.1";
+    const char *scen = NULL, *bind_addr = "127.0.0.1", *can_if = NULL;
+    static hpfc_can_io can;
+    static hpfc_cia402_emu emu[HPFC_MAX_DOF];
+    double cpr = 1e5;
     double duration = 0.0, cycle_ms = 4.0, cpf = 1e6, cpt = 1e6, max_missed = 20.0;
     double drop = 0, dup = 0, reorder = 0, dropout_t = -1.0, dropout_len = 0.0, decel = 2.0;
     double sport = 49152, jport = 49200, qd_cmd[HPFC_MAX_DOF] = {0}, reading[6];
@@ -124,6 +132,10 @@ int main(int argc, char **argv)
                 bad = sim_scenario_set(&sc, v, err, sizeof err);
             } else if (!strcmp(a, "--duration")) {
                 bad = num(v, 0.0, 1e7, &duration);
+            } else if (!strcmp(a, "--can")) {
+                can_if = v;
+            } else if (!strcmp(a, "--counts-per-rad")) {
+                bad = num(v, 1e-3, 1e12, &cpr);
             } else if (!strcmp(a, "--bind")) {
                 bind_addr = v;
             } else if (!strcmp(a, "--sensor-port")) {
@@ -196,6 +208,20 @@ int main(int argc, char **argv)
         plant.destroy(&plant);
         return 3;
     }
+    if (can_if) {
+        /* the drives' side of the bus: one emulated CiA 402 drive per joint, whose
+         * actuals are the plant's and whose targets drive the plant */
+        if (hpfc_can_socketcan_open(&can, can_if)) {
+            fprintf(stderr, "hpfc-plant: CAN %s: %s\n", can_if, can.err);
+            return 3;
+        }
+        for (i = 0; i < chain.n; ++i) {
+            hpfc_cia402_emu_cfg ec;
+            hpfc_cia402_emu_cfg_default(&ec, (uint8_t)(i + 1));
+            ec.integrate = 0;
+            (void)hpfc_cia402_emu_init(&emu[i], &ec, now_ns());
+        }
+    }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     if (!quiet)
@@ -218,6 +244,22 @@ int main(int argc, char **argv)
         (void)hpfc_rdt_server_poll(&rdt);
         (void)hpfc_jproto_server_poll(&js);
         hpfc_jproto_server_command(&js, &cmd);
+        if (can_if) {
+            struct can_frame f;
+            int all_on = 1;
+            while (hpfc_can_recv(&can, &f, 0, NULL) == HPFC_PORT_OK)
+                for (i = 0; i < chain.n; ++i) (void)hpfc_cia402_emu_rx(&emu[i], &f, now_ns());
+            for (i = 0; i < chain.n; ++i) {
+                hpfc_cia402_emu_set_actual(&emu[i], ps.q[i] * cpr, ps.qd[i] * cpr);
+                hpfc_cia402_emu_tick(&emu[i], now_ns());
+                while (hpfc_cia402_emu_pop(&emu[i], &f)) (void)hpfc_can_send(&can, &f, 0);
+                if (emu[i].state != HPFC_CIA402_S_OP_ENABLED) all_on = 0;
+            }
+            if (all_on) {
+                cmd.mode = HPFC_JPROTO_MODE_VELOCITY;
+                for (i = 0; i < chain.n; ++i) cmd.v[i] = (double)emu[i].target / cpr;
+            }
+        }
         for (i = 0; i < chain.n; ++i) {
             if (cmd.mode == HPFC_JPROTO_MODE_VELOCITY) {
                 qd_cmd[i] = cmd.v[i];
@@ -249,6 +291,7 @@ int main(int argc, char **argv)
                (unsigned long long)js.stats.accepted, (unsigned long long)js.stats.missed_cycles,
                (unsigned long long)js.stats.stops, stopped, reason);
     }
+    if (can_if) hpfc_can_close(&can);
     hpfc_jproto_server_close(&js);
     hpfc_rdt_server_close(&rdt);
     plant.destroy(&plant);

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "metrics.h"
+#include "port_socketcan.h"
 #include "port_udp.h"
 #include "reference.h"
 #include "rtloop.h"
@@ -64,6 +65,9 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: hpfc-run [options] [SCENARIO.ini]\n"
+            "  --port udp|socketcan     joints over HPJ/UDP (default) or CiA 402 drives on CAN\n"
+            "  --can IFACE              CAN interface for --port socketcan (can0)\n"
+            "  --counts-per-rad X       drive units per rad and per rad/s (100000)\n"
             "  --robot ADDR[:PORT]      HPJ robot side (127.0.0.1:49200)\n"
             "  --sensor ADDR[:PORT]     ATI Net F/T RDT sensor (127.0.0.1:49152)\n"
             "  --cpf X --cpt X          the sensor's counts per N and per N m (1e6)\n"
@@ -112,6 +116,9 @@ int main(int argc, char **argv)
     static hpfc_rt_loop L;
     static hpfc_port port;
     static hpfc_port_udp udp;
+    static hpfc_port_socketcan scan;
+    const char *port_kind = "udp", *can_if = "can0";
+    double cpr = 1e5;
     hpfc_port_udp_cfg uc;
     hpfc_chain chain;
     hpfc_sensor_mount mount;
@@ -163,6 +170,11 @@ int main(int argc, char **argv)
             if (pass == 0) continue;
             err[0] = 0;
             if (!strcmp(a, "--robot")) bad = addr_port(v, raddr, sizeof raddr, &rport);
+            else if (!strcmp(a, "--port")) {
+                port_kind = v;
+                bad = strcmp(v, "udp") && strcmp(v, "socketcan");
+            } else if (!strcmp(a, "--can")) can_if = v;
+            else if (!strcmp(a, "--counts-per-rad")) bad = num(v, 1e-3, 1e12, &cpr);
             else if (!strcmp(a, "--sensor")) bad = addr_port(v, saddr, sizeof saddr, &sport);
             else if (!strcmp(a, "--cpf")) bad = num(v, 1e-6, 1e12, &cpf);
             else if (!strcmp(a, "--cpt")) bad = num(v, 1e-6, 1e12, &cpt);
@@ -208,9 +220,24 @@ int main(int argc, char **argv)
     uc.joints.robot_addr = raddr;
     uc.joints.robot_port = rport;
     uc.joints.n = chain.n;
-    rc = hpfc_port_udp_open(&port, &udp, &uc, NULL);
+    if (!strcmp(port_kind, "socketcan")) {
+        hpfc_port_socketcan_cfg cc;
+        hpfc_port_socketcan_config_default(&cc, chain.n);
+        cc.ifname = can_if;
+        for (i = 0; i < chain.n; ++i) {
+            cc.drives.drive[i].counts_per_rad = cpr;
+            cc.drives.drive[i].counts_per_rad_s = cpr;
+        }
+        cc.use_sensor = 1;
+        cc.sensor = uc.sensor;
+        rc = hpfc_port_socketcan_open(&port, &scan, &cc, NULL, NULL);
+        if (!rc) rc = hpfc_port_socketcan_enable(&port, (uint64_t)(sc.params.Ts * 1e9), 5000000000u);
+    } else {
+        rc = hpfc_port_udp_open(&port, &udp, &uc, NULL);
+    }
     if (rc) {
-        fprintf(stderr, "hpfc-run: %s\n", port.err);
+        fprintf(stderr, "hpfc-run: %s port: %s\n", port_kind, port.err);
+        if (port.ops) port.ops->close(&port);
         return 3;
     }
     memset(&cfg, 0, sizeof cfg);
