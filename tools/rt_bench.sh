@@ -2,7 +2,8 @@
 # make rt-bench: the real-time loop's wake-up latency at Ts = 1 ms with SCHED_FIFO,
 # plant and controller as two processes over loopback UDP, beside cyclictest's on the
 # same machine in the same run. A benchmark, not a test: it reports, it does not judge
-# (a VM's latency is the VM's). Usage: tools/rt_bench.sh BUILD [SECONDS]
+# (a VM's latency is the VM's). The watchdog ages and the dt bound are widened so that
+# a VM stall is measured rather than ending the run. Usage: tools/rt_bench.sh BUILD [SECONDS]
 set -u
 build=${1:-build}
 secs=${2:-60}
@@ -29,9 +30,9 @@ echo "== hpfc-plant (1 ms cycle, SCHED_FIFO $((prio - 10))) + hpfc-run (Ts 1 ms,
 chrt -f $((prio - 10)) "$build/hpfc-plant" sim/scenarios/e1_circle_obstacle.ini --plant cvode --cycle-ms 1 \
   --duration $((secs + 8)) --quiet --sensor-port 42152 --joint-port 42200 > "$tmp/plant.json" 2>&1 &
 sleep 0.5
-"$build/hpfc-run" sim/scenarios/e1_circle_obstacle.ini --set run.Ts=0.001 --fifo "$prio" --lock \
-  --duration "$secs" --sensor 127.0.0.1:42152 --robot 127.0.0.1:42200 --max-sensor-age-ms 50 \
-  --max-joint-age-ms 50 --overrun-streak 100000 > "$tmp/run.json" 2> "$tmp/run.err"
+"$build/hpfc-run" sim/scenarios/e1_circle_obstacle.ini --set run.Ts=0.001 --set controller.dt_max_ratio=1000 --fifo "$prio" --lock \
+  --duration "$secs" --sensor 127.0.0.1:42152 --robot 127.0.0.1:42200 --max-sensor-age-ms 1000 \
+  --max-joint-age-ms 1000 --overrun-streak 100000 > "$tmp/run.json" 2> "$tmp/run.err"
 rc=$?
 wl=$(tr -d '\n' < "$tmp/run.json" | grep -o '"wake_latency":{[^}]*}')
 get() { printf '%s' "$wl" | tr ',{}' '\n\n\n' | sed -n "s/^\"$1\":\(.*\)/\1/p"; }
