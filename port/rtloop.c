@@ -132,12 +132,16 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
     if (!L->started) {
         L->started = 1;
         L->t0_ns = now_ns;
-        L->last_ns = now_ns;
+        L->last_ns = deadline_ns - c->period_ns;
     }
     t = (double)(now_ns - L->t0_ns) * 1e-9;
-    dt = (double)(now_ns - L->last_ns) * 1e-9;
-    if (dt <= 0.0) dt = (double)c->period_ns * 1e-9;
-    L->last_ns = now_ns;
+    /* The period is the time between deadlines, not between wake-ups: a late wake-up
+     * followed by a punctual one would otherwise hand the controller a dt of a few us
+     * (measured: a fault after 28 s at 1 ms on this VM). After skipped periods it is a
+     * whole number of periods. */
+    dt = deadline_ns > L->last_ns ? (double)(deadline_ns - L->last_ns) * 1e-9
+                                  : (double)c->period_ns * 1e-9;
+    L->last_ns = deadline_ns;
     L->stats.cycles++;
     hist_add(&L->stats.wake_latency, (int64_t)(now_ns - deadline_ns));
     memset(&in, 0, sizeof in);

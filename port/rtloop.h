@@ -88,7 +88,7 @@ typedef struct {
     hpfc_port_joints joints;
     hpfc_port_wrench wrench;
     int have_joints, have_wrench, started, stopping, overrun_streak;
-    uint64_t t0_ns, last_ns;
+    uint64_t t0_ns, last_ns;       /**< first wake-up; the last cycle's deadline */
     double bias_sum[6];
     long bias_count;
     FILE *log;                     /**< optional CSV per cycle */
