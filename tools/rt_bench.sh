@@ -8,6 +8,8 @@ set -u
 build=${1:-build}
 secs=${2:-60}
 prio=${RT_BENCH_PRIO:-80}
+# the measured thread on the last CPU, the plant on the first: both measured alike
+cpu=$(( $(nproc) - 1 ))
 if ! command -v cyclictest >/dev/null 2>&1; then
   if [ "$(id -u)" -eq 0 ]; then
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq rt-tests >/dev/null || { echo "rt-bench: cannot install rt-tests" >&2; exit 1; }
@@ -21,16 +23,16 @@ pct() { # histfile p -> microseconds (cyclictest histogram: "us count" lines)
     want = p * n; acc = 0; for (u = 0; u <= 20000; u++) { acc += c[u]; if (acc >= want) { print u; exit } } print ">20000" }' "$1"
 }
 echo "rt-bench: $secs s each, SCHED_FIFO $prio, period 1 ms; $(nproc) CPUs, $(uname -r)"
-echo "== cyclictest -m -p $prio -i 1000 -D ${secs}s"
-cyclictest -m -p "$prio" -i 1000 -D "${secs}s" -q -h 20000 --histfile="$tmp/cy.hist" > "$tmp/cy.out" 2>&1
+echo "== cyclictest -m -a $cpu -p $prio -i 1000 -D ${secs}s"
+cyclictest -m -a "$cpu" -p "$prio" -i 1000 -D "${secs}s" -q -h 20000 --histfile="$tmp/cy.hist" > "$tmp/cy.out" 2>&1
 cmax=$(sed -n 's/^# Max Latencies: *0*\([0-9]\)/\1/p' "$tmp/cy.hist" | head -1)
 c50=$(pct "$tmp/cy.hist" 0.50); c99=$(pct "$tmp/cy.hist" 0.99); c999=$(pct "$tmp/cy.hist" 0.999)
 cover=$(sed -n 's/^# Histogram Overflows: *0*\([0-9]*\)/\1/p' "$tmp/cy.hist" | head -1)
-echo "== hpfc-plant (1 ms cycle, SCHED_FIFO $((prio - 10))) + hpfc-run (Ts 1 ms, SCHED_FIFO $prio, mlockall)"
-chrt -f $((prio - 10)) "$build/hpfc-plant" sim/scenarios/e1_circle_obstacle.ini --plant cvode --cycle-ms 1 \
+echo "== hpfc-plant (1 ms cycle, SCHED_FIFO $((prio - 10)), CPU 0) + hpfc-run (Ts 1 ms, SCHED_FIFO $prio, CPU $cpu, mlockall)"
+taskset -c 0 chrt -f $((prio - 10)) "$build/hpfc-plant" sim/scenarios/e1_circle_obstacle.ini --plant cvode --cycle-ms 1 \
   --duration $((secs + 8)) --quiet --sensor-port 42152 --joint-port 42200 > "$tmp/plant.json" 2>&1 &
 sleep 0.5
-"$build/hpfc-run" sim/scenarios/e1_circle_obstacle.ini --set run.Ts=0.001 --set controller.dt_max_ratio=1000 --fifo "$prio" --lock \
+"$build/hpfc-run" sim/scenarios/e1_circle_obstacle.ini --set run.Ts=0.001 --set controller.dt_max_ratio=1000 --fifo "$prio" --cpu "$cpu" --lock \
   --duration "$secs" --sensor 127.0.0.1:42152 --robot 127.0.0.1:42200 --max-sensor-age-ms 1000 \
   --max-joint-age-ms 1000 --overrun-streak 100000 > "$tmp/run.json" 2> "$tmp/run.err"
 rc=$?
