@@ -78,6 +78,11 @@ help:
 	@echo "  compare  all ten commutation variants on E1, both plants: results/compare.md"
 	@echo "  rt-bench loop wake-up latency at 1 ms (SCHED_FIFO) beside cyclictest, 60 s each"
 	@echo "  toy-demo the ten variants on the ideal toy plant (no simulator needed)"
+	@echo "  wcet     hpfc_step timing and callgrind worst case (WCET_BUDGET_NS, WCET_MAX_INSN)"
+	@echo "  bench    hpfc against Eigen JacobiSVD implementations, same inputs, same run"
+	@echo "  cross-test  core tests for aarch64 under qemu (CROSS_COMPILE=aarch64-linux-gnu-)"
+	@echo "  cortex-m7   freestanding core for a Cortex-M7 with FPU, size report"
+	@echo "  port-lib $(BUILD)/libhpfc_port.a (sockets, CAN, the real-time loop)"
 	@echo "  install  headers and library into \$$(DESTDIR)\$$(PREFIX)"
 	@echo "  clean    remove $(BUILD)/"
 	@echo "variables: CC CFLAGS CROSS_COMPILE PREFIX DESTDIR BUILD"
@@ -106,7 +111,7 @@ $(BUILD)/obj/sim/app/%.o: sim/app/%.c $(wildcard include/hpfc/*.h sim/common/*.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) -c $< -o $@
 
-$(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(PORT_LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(wildcard tests/support/*.h sim/common/*.h sim/app/*.h)
+$(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(PORT_LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ) $(wildcard tests/support/*.h sim/common/*.h sim/app/*.h)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common -Isim/plants -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(SIMA_EXTRA) $(PORT_LIB) $(LIB) $(SIM_LIBS) $(TEST_LIBS) -o $@
 

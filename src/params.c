@@ -82,8 +82,10 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(pos_fin(p->Ts) && p->Ts <= 1.0, "Ts");
     REQUIRE(nonneg_fin(p->wc_hz), "wc_hz");
     REQUIRE(pos_fin(p->torque_scale), "torque_scale");
-    REQUIRE((int)p->eq_mode >= 0 && p->eq_mode < HPFC_EQ_MODE_COUNT, "eq_mode");
-    REQUIRE((int)p->in_mode >= 0 && p->in_mode < HPFC_IN_MODE_COUNT, "in_mode");
+    /* Unsigned: a negative value wraps above the count, and an enum's type may be
+     * unsigned (arm-none-eabi sizes enums by their values), where "< 0" is never true. */
+    REQUIRE((unsigned)p->eq_mode < (unsigned)HPFC_EQ_MODE_COUNT, "eq_mode");
+    REQUIRE((unsigned)p->in_mode < (unsigned)HPFC_IN_MODE_COUNT, "in_mode");
     REQUIRE(nonneg_fin(p->Fz_ref), "Fz_ref");
     REQUIRE(pos_fin(p->Fxy_max), "Fxy_max");
     for (i = 0; i < 3; ++i) {
@@ -131,13 +133,13 @@ static const char *const in_names[HPFC_IN_MODE_COUNT] = {"pos", "tanhp"};
 
 const char *hpfc_eq_mode_name(hpfc_eq_mode m)
 {
-    if ((int)m < 0 || m >= HPFC_EQ_MODE_COUNT) return "unknown";
+    if ((unsigned)m >= (unsigned)HPFC_EQ_MODE_COUNT) return "unknown";
     return eq_names[m];
 }
 
 const char *hpfc_in_mode_name(hpfc_in_mode m)
 {
-    if ((int)m < 0 || m >= HPFC_IN_MODE_COUNT) return "unknown";
+    if ((unsigned)m >= (unsigned)HPFC_IN_MODE_COUNT) return "unknown";
     return in_names[m];
 }
 

@@ -6,6 +6,10 @@
 
 #include "hpfc/params.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** -1, 0 or +1 (sign(0) = 0). */
 double hpfc_sign(double x);
 /** The hard activation of the inequality: 1 if x >= 0 (pos(0) = 1), else 0. */
@@ -30,5 +34,9 @@ double hpfc_s_in(hpfc_in_mode mode, double phi_in, double K_sp);
 /** Discrete super-twisting integral: z + sign(phi) dt, clamped to [-z_max, z_max]
  *  (z_max <= 0: no clamp). */
 double hpfc_st_integrate(double z, double phi, double dt, double z_max);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

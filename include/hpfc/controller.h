@@ -11,6 +11,10 @@
 #include "hpfc/status.h"
 #include "hpfc/svd.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Flags of hpfc_ref.flags. */
 enum {
     HPFC_REF_HAS_TWIST = 1 << 0,   /**< twist is given; else backward difference (line 4) */
@@ -116,5 +120,9 @@ hpfc_status hpfc_reset(hpfc_ctrl *c);
  *  rank (state advanced, since the measurement was valid). On every error
  *  out->qdd_c is all zero: the port must then bring the joints to a controlled stop. */
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -8,6 +8,10 @@
 #include "hpfc/pose.h"
 #include "hpfc/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** One revolute joint, as a URDF <joint>: its frame placed in the parent's frame by
  *  origin xyz/rpy, rotating about axis (joint frame; normalised by hpfc_chain_init). */
 typedef struct {
@@ -63,5 +67,9 @@ hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out);
 
 /** TCP pose only (cheaper: no Jacobian). */
 hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -9,6 +9,10 @@
 #include "hpfc/config.h"
 #include "hpfc/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     int rows;                               /**< 0..HPFC_MAT_MAX */
     int cols;                               /**< 0..HPFC_MAT_MAX */
@@ -31,5 +35,9 @@ int hpfc_mat_is_finite(const hpfc_mat *A);
 /** Largest absolute entry of the used block (0 for an empty matrix). NaN if A is NULL,
  *  has invalid dimensions or holds a NaN, so that a check "max_abs <= limit" fails. */
 double hpfc_mat_max_abs(const hpfc_mat *A);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -7,6 +7,10 @@
 #include "hpfc/config.h"
 #include "hpfc/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Commutation term of the three level-1 equalities (ALGORITHM.md 3.3). */
 typedef enum {
     HPFC_EQ_SIGN = 0,             /**< sign(phi), eq. 22 */
@@ -98,5 +102,9 @@ const char *hpfc_eq_mode_name(hpfc_eq_mode m);
 const char *hpfc_in_mode_name(hpfc_in_mode m);
 hpfc_status hpfc_eq_mode_parse(const char *s, hpfc_eq_mode *m);
 hpfc_status hpfc_in_mode_parse(const char *s, hpfc_in_mode *m);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,6 +5,10 @@
 
 #include "hpfc/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** A rigid transform: x_parent = R x_child + p. */
 typedef struct {
     double p[3];
@@ -28,5 +32,9 @@ void hpfc_rot_log(const double R[3][3], double w[3]);
 void hpfc_rot_rpy(const double rpy[3], double R[3][3]);
 /** 1 when every entry of T is finite. */
 int hpfc_pose_is_finite(const hpfc_pose *T);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

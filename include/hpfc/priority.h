@@ -9,6 +9,10 @@
 #include "hpfc/mat.h"
 #include "hpfc/svd.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     int n;                                  /**< joints */
     int k;                                  /**< directions used so far (rank of I - N) */
@@ -28,9 +32,15 @@ hpfc_status hpfc_nullspace_matrix(const hpfc_nullspace *ns, hpfc_mat *N);
  *    qdd += pinv(M) (b - A qdd),   N -= V_r V_r'
  *  where V_r are M's right singular vectors kept by tol. A is m x n (n = ns->n).
  *  M_ws and svd_ws are caller scratch; svd_ws holds M's decomposition afterwards and
- *  *rank (may be NULL) the kept count. qdd is untouched on error. */
+ *  *rank (may be NULL) the kept count. When A has more rows than N has free directions
+ *  f = n - k, the decomposition is the thin one of rank <= f (svd_ws->k = f) and M_ws
+ *  holds A Z, Z an orthonormal basis of range(N). qdd is untouched on error. */
 hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                           const hpfc_pinv_tol *tol, double *qdd, hpfc_mat *M_ws,
                           hpfc_svd *svd_ws, int *rank);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,6 +5,10 @@
 
 #include "hpfc/kin.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Sawyer base -> right_hand, with the paper's tool: an F/T sensor 21.6 mm thick on the
  *  flange and a 10 mm tool, so the TCP is 31.6 mm along flange z with the flange's axes. */
 hpfc_status hpfc_robot_sawyer(hpfc_chain *c);
@@ -14,5 +18,9 @@ hpfc_status hpfc_robot_panda(hpfc_chain *c);
 hpfc_status hpfc_robot_iiwa14(hpfc_chain *c);
 /** By name: "sawyer", "panda", "iiwa14". HPFC_E_NOT_FOUND for any other. */
 hpfc_status hpfc_robot_by_name(const char *name, hpfc_chain *c);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -4,6 +4,10 @@
 #ifndef HPFC_STATUS_H
 #define HPFC_STATUS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     HPFC_OK = 0,               /**< success */
     HPFC_E_NULL = 1,           /**< a required pointer argument was NULL */
@@ -22,5 +26,9 @@ typedef enum {
 
 /** Short constant English description of a status; never NULL, also for unknown values. */
 const char *hpfc_status_str(hpfc_status s);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

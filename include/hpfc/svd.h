@@ -7,6 +7,10 @@
 
 #include "hpfc/mat.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** A = U diag(s) V', k = min(m, n) singular triplets, s sorted descending, s >= 0.
  *  U is m x k (orthonormal columns), V is n x k (orthonormal columns). For a singular
  *  value that is exactly zero the matching columns are still orthonormal completions.
@@ -44,5 +48,9 @@ int hpfc_svd_rank(const hpfc_svd *d, const hpfc_pinv_tol *tol);
  *  dimensions are invalid) and *rank is 0. */
 hpfc_status hpfc_pinv(const hpfc_mat *A, const hpfc_pinv_tol *tol, hpfc_mat *X,
                       hpfc_svd *d, int *rank);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 #include "hpfc/kin.h"
 #include "hpfc/status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** How the sensor sits relative to the TCP. */
 typedef struct {
     double R_ts[3][3];   /**< rotation: sensor axes expressed in the TCP frame */
@@ -29,5 +33,9 @@ hpfc_status hpfc_wrench_to_tcp(const hpfc_sensor_mount *m, const double raw[6],
 /** First-order low-pass y += a (x - y), a = 1 - exp(-2 pi fc dt), exact for a held
  *  input; for use at the sensor's own rate by the port. fc <= 0 passes x through. */
 void hpfc_lowpass6(double y[6], const double x[6], double fc_hz, double dt);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -108,6 +108,57 @@ static void test_against_explicit_recursion(void **st)
     assert_true(worst_sym < 1e-12);
 }
 
+/* A level with more rows than free directions (all six twist components under a 4-row
+ * level 1) takes the thin path, M = (A Z) Z': it must give the textbook result. */
+static void test_more_rows_than_freedom(void **st)
+{
+    rng_state r;
+    /* a cut-off well below the random tasks' conditioning, so both forms keep the
+     * same directions and the comparison is exact to round-off */
+    hpfc_pinv_tol tol = {1e-8, 1e-10};
+    double worst_q = 0.0, worst_N = 0.0;
+    int trial;
+    (void)st;
+    rng_seed(&r, 11);
+    for (trial = 0; trial < 2000; ++trial) {
+        hpfc_nullspace ns;
+        hpfc_mat A1, A2, N, M, X, XM, Nb, tmp;
+        hpfc_svd sv;
+        double b1[7], b2[7], qdd[7] = {0}, qref[7] = {0}, res[7], dq[7];
+        int i, j, kept, m2 = rng_int(&r, 4, 7);
+        random_task(&r, 4, 7, 4, &A1, b1);
+        random_task(&r, m2, 7, m2 < 6 ? m2 : 6, &A2, b2);
+        assert_int_equal(hpfc_nullspace_init(&ns, 7), HPFC_OK);
+        assert_int_equal(hpfc_task_add(&ns, &A1, b1, &tol, qdd, &M, &sv, &kept), HPFC_OK);
+        assert_int_equal(kept, 4);
+        assert_int_equal(hpfc_task_add(&ns, &A2, b2, &tol, qdd, &M, &sv, &kept), HPFC_OK);
+        assert_true(kept <= 3);
+        /* explicit: qref = pinv(A1) b1 + pinv(A2 N1) (b2 - A2 qref), N1 = I - pinv(A1) A1 */
+        assert_int_equal(hpfc_pinv(&A1, &tol, &X, NULL, NULL), HPFC_OK);
+        assert_int_equal(hpfc_mat_vec(&X, b1, qref), HPFC_OK);
+        assert_int_equal(hpfc_mat_mul(&X, &A1, &XM), HPFC_OK);
+        assert_int_equal(hpfc_mat_identity(&N, 7), HPFC_OK);
+        for (i = 0; i < 7; ++i)
+            for (j = 0; j < 7; ++j) N.a[i][j] -= XM.a[i][j];
+        assert_int_equal(hpfc_mat_mul(&A2, &N, &tmp), HPFC_OK);
+        assert_int_equal(hpfc_pinv(&tmp, &tol, &X, NULL, NULL), HPFC_OK);
+        assert_int_equal(hpfc_mat_vec(&A2, qref, res), HPFC_OK);
+        for (i = 0; i < m2; ++i) res[i] = b2[i] - res[i];
+        assert_int_equal(hpfc_mat_vec(&X, res, dq), HPFC_OK);
+        for (i = 0; i < 7; ++i) worst_q = fmax(worst_q, fabs(qdd[i] - (qref[i] + dq[i])) / (1.0 + fabs(qref[i] + dq[i])));
+        assert_int_equal(hpfc_mat_mul(&X, &tmp, &XM), HPFC_OK);
+        assert_int_equal(hpfc_mat_mul(&N, &XM, &tmp), HPFC_OK);
+        for (i = 0; i < 7; ++i)
+            for (j = 0; j < 7; ++j) N.a[i][j] -= tmp.a[i][j];
+        assert_int_equal(hpfc_nullspace_matrix(&ns, &Nb), HPFC_OK);
+        worst_N = fmax(worst_N, max_diff(&Nb, &N));
+    }
+    print_message("2000 levels of 4..7 rows over 3 free directions: worst qdd diff %.2e, "
+                  "worst N diff %.2e\n", worst_q, worst_N);
+    assert_true(worst_q < 1e-9);
+    assert_true(worst_N < 1e-10);
+}
+
 static void test_projection_and_errors(void **st)
 {
     hpfc_nullspace ns;
@@ -147,6 +198,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_against_explicit_recursion),
+        cmocka_unit_test(test_more_rows_than_freedom),
         cmocka_unit_test(test_projection_and_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
