@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "can_io.h"
+#include "cli.h"
 #include "cia402_drive_emu.h"
 #include "hpfc/robots.h"
 #include "jproto_server.h"
@@ -46,15 +47,42 @@ static void usage(FILE *f)
             "  --quiet                  no start-up line\n");
 }
 
-static int num(const char *s, double lo, double hi, double *out)
+typedef struct {
+    const char *bind_addr, *can_if;
+    double duration, cycle_ms, cpf, cpt, max_missed, drop, dup, reorder, dropout_t, dropout_len;
+    double decel, sport, jport, cpr;
+    int quiet;
+    sim_scenario *sc;
+} plant_opts;
+
+static int on_flag(void *user, const char *a, const char *v, char *err, size_t errlen)
 {
-    char *e;
-    double v;
-    errno = 0;
-    v = strtod(s, &e);
-    if (e == s || *e || errno || !isfinite(v) || v < lo || v > hi) return -1;
-    *out = v;
-    return 0;
+    plant_opts *o = user;
+    if (!strcmp(a, "--quiet")) { o->quiet = 1; return 0; }
+    if (!strcmp(a, "--plant")) {
+        char b[64];
+        snprintf(b, sizeof b, "run.plant=%s", v);
+        return sim_scenario_set(o->sc, b, err, errlen) ? -1 : 0;
+    }
+    if (!strcmp(a, "--duration")) return cli_num(v, 0.0, 1e7, &o->duration);
+    if (!strcmp(a, "--bind")) { o->bind_addr = v; return 0; }
+    if (!strcmp(a, "--can")) { o->can_if = v; return 0; }
+    if (!strcmp(a, "--counts-per-rad")) return cli_num(v, 1e-3, 1e12, &o->cpr);
+    if (!strcmp(a, "--sensor-port")) return cli_num(v, 1, 65535, &o->sport);
+    if (!strcmp(a, "--joint-port")) return cli_num(v, 1, 65535, &o->jport);
+    if (!strcmp(a, "--cycle-ms"))
+        return cli_num(v, 1, 100, &o->cycle_ms) || o->cycle_ms != floor(o->cycle_ms) ? -1 : 0;
+    if (!strcmp(a, "--cpf")) return cli_num(v, 1e-6, 1e12, &o->cpf);
+    if (!strcmp(a, "--cpt")) return cli_num(v, 1e-6, 1e12, &o->cpt);
+    if (!strcmp(a, "--max-missed")) return cli_num(v, 1, 100000, &o->max_missed);
+    if (!strcmp(a, "--sensor-drop")) return cli_num(v, 0, 1000, &o->drop);
+    if (!strcmp(a, "--sensor-dup")) return cli_num(v, 0, 1000, &o->dup);
+    if (!strcmp(a, "--sensor-reorder")) return cli_num(v, 0, 1000, &o->reorder);
+    if (!strcmp(a, "--stop-decel")) return cli_num(v, 0.01, 100, &o->decel);
+    if (!strcmp(a, "--sensor-dropout"))
+        return sscanf(v, "%lf,%lf", &o->dropout_t, &o->dropout_len) != 2 || o->dropout_t < 0 ||
+                       o->dropout_len <= 0 ? -1 : 0;
+    return 1;
 }
 
 static uint64_t now_ns(void)
@@ -67,6 +95,7 @@ static uint64_t now_ns(void)
 int main(int argc, char **argv)
 {
     static sim_scenario sc;
+    static const char *const switches[] = {"--quiet", NULL};
     sim_plant plant;
     sim_plant_state ps;
     sim_sensor sensor;
@@ -75,102 +104,17 @@ int main(int argc, char **argv)
     hpfc_jproto_server js;
     hpfc_jproto_server_config jc;
     hpfc_chain chain;
-    char err[300];
-    const char *scen = NULL, *bind_addr = "127.0.0.1", *can_if = NULL;
     static hpfc_can_io can;
     static hpfc_cia402_emu emu[HPFC_MAX_DOF];
-    double cpr = 1e5;
-    double duration = 0.0, cycle_ms = 4.0, cpf = 1e6, cpt = 1e6, max_missed = 20.0;
-    double drop = 0, dup = 0, reorder = 0, dropout_t = -1.0, dropout_len = 0.0, decel = 2.0;
-    double sport = 49152, jport = 49200, qd_cmd[HPFC_MAX_DOF] = {0}, reading[6];
-    int i, quiet = 0, pass;
+    plant_opts o = {"127.0.0.1", NULL, 0.0, 4.0, 1e6, 1e6, 20.0, 0, 0, 0, -1.0, 0.0, 2.0, 49152, 49200, 1e5, 0, NULL};
+    double qd_cmd[HPFC_MAX_DOF] = {0}, reading[6];
+    int i, r;
     uint64_t k, t0, next;
     unsigned long long records = 0, states = 0;
 
-    if (sim_scenario_default(&sc, err, sizeof err)) {
-        fprintf(stderr, "hpfc-plant: %s\n", err);
-        return 2;
-    }
-    for (pass = 0; pass < 2; ++pass) {
-        for (i = 1; i < argc; ++i) {
-            const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-            int bad = 0;
-            if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-                usage(stdout);
-                return 0;
-            }
-            if (!strcmp(a, "--quiet")) {
-                quiet = 1;
-                continue;
-            }
-            if (a[0] != '-') {
-                if (pass == 0) {
-                    if (scen) {
-                        fprintf(stderr, "hpfc-plant: more than one scenario\n");
-                        return 2;
-                    }
-                    scen = a;
-                    if (sim_scenario_load(&sc, scen, err, sizeof err)) {
-                        fprintf(stderr, "hpfc-plant: %s\n", err);
-                        return 2;
-                    }
-                }
-                continue;
-            }
-            if (!v) {
-                fprintf(stderr, "hpfc-plant: %s needs a value\n", a);
-                usage(stderr);
-                return 2;
-            }
-            ++i;
-            if (pass == 0) continue;
-            if (!strcmp(a, "--plant")) {
-                char b[64];
-                snprintf(b, sizeof b, "run.plant=%s", v);
-                bad = sim_scenario_set(&sc, b, err, sizeof err);
-            } else if (!strcmp(a, "--set")) {
-                bad = sim_scenario_set(&sc, v, err, sizeof err);
-            } else if (!strcmp(a, "--duration")) {
-                bad = num(v, 0.0, 1e7, &duration);
-            } else if (!strcmp(a, "--can")) {
-                can_if = v;
-            } else if (!strcmp(a, "--counts-per-rad")) {
-                bad = num(v, 1e-3, 1e12, &cpr);
-            } else if (!strcmp(a, "--bind")) {
-                bind_addr = v;
-            } else if (!strcmp(a, "--sensor-port")) {
-                bad = num(v, 1, 65535, &sport);
-            } else if (!strcmp(a, "--joint-port")) {
-                bad = num(v, 1, 65535, &jport);
-            } else if (!strcmp(a, "--cycle-ms")) {
-                bad = num(v, 1, 100, &cycle_ms) || cycle_ms != floor(cycle_ms);
-            } else if (!strcmp(a, "--cpf")) {
-                bad = num(v, 1e-6, 1e12, &cpf);
-            } else if (!strcmp(a, "--cpt")) {
-                bad = num(v, 1e-6, 1e12, &cpt);
-            } else if (!strcmp(a, "--max-missed")) {
-                bad = num(v, 1, 100000, &max_missed);
-            } else if (!strcmp(a, "--sensor-drop")) {
-                bad = num(v, 0, 1000, &drop);
-            } else if (!strcmp(a, "--sensor-dup")) {
-                bad = num(v, 0, 1000, &dup);
-            } else if (!strcmp(a, "--sensor-reorder")) {
-                bad = num(v, 0, 1000, &reorder);
-            } else if (!strcmp(a, "--stop-decel")) {
-                bad = num(v, 0.01, 100, &decel);
-            } else if (!strcmp(a, "--sensor-dropout")) {
-                bad = sscanf(v, "%lf,%lf", &dropout_t, &dropout_len) != 2 || dropout_t < 0 || dropout_len <= 0;
-            } else {
-                fprintf(stderr, "hpfc-plant: unknown option '%s'\n", a);
-                usage(stderr);
-                return 2;
-            }
-            if (bad) {
-                fprintf(stderr, "hpfc-plant: bad value for %s: '%s'%s%s\n", a, v, err[0] ? " - " : "", err);
-                return 2;
-            }
-        }
-    }
+    o.sc = &sc;
+    r = cli_parse(argc, argv, "hpfc-plant", &sc, switches, on_flag, &o, usage);
+    if (r) return r == 1 ? 0 : 2;
     if (fabs(sc.plant_dt - 0.001) > 1e-12) {
         fprintf(stderr, "hpfc-plant: serves plants at a 1 ms step (scenario plant_dt %g)\n", sc.plant_dt);
         return 2;
@@ -184,35 +128,35 @@ int main(int argc, char **argv)
     }
     sim_sensor_init(&sensor, &sc.sensor, sc.seed);
     hpfc_rdt_server_config_default(&rc);
-    rc.bind_addr = bind_addr;
-    rc.port = (uint16_t)sport;
-    rc.scale.counts_per_force = cpf;
-    rc.scale.counts_per_torque = cpt;
-    rc.drop_permille = (uint32_t)drop;
-    rc.dup_permille = (uint32_t)dup;
-    rc.reorder_permille = (uint32_t)reorder;
+    rc.bind_addr = o.bind_addr;
+    rc.port = (uint16_t)o.sport;
+    rc.scale.counts_per_force = o.cpf;
+    rc.scale.counts_per_torque = o.cpt;
+    rc.drop_permille = (uint32_t)o.drop;
+    rc.dup_permille = (uint32_t)o.dup;
+    rc.reorder_permille = (uint32_t)o.reorder;
     rc.seed = sc.seed;
     if (hpfc_rdt_server_open(&rdt, &rc)) {
-        fprintf(stderr, "hpfc-plant: sensor server on %s:%u failed\n", bind_addr, (unsigned)rc.port);
+        fprintf(stderr, "hpfc-plant: sensor server on %s:%u failed\n", o.bind_addr, (unsigned)rc.port);
         plant.destroy(&plant);
         return 3;
     }
     hpfc_jproto_server_config_default(&jc);
-    jc.bind_addr = bind_addr;
-    jc.port = (uint16_t)jport;
+    jc.bind_addr = o.bind_addr;
+    jc.port = (uint16_t)o.jport;
     jc.n = chain.n;
-    jc.max_missed = (uint32_t)max_missed;
+    jc.max_missed = (uint32_t)o.max_missed;
     if (hpfc_jproto_server_open(&js, &jc)) {
-        fprintf(stderr, "hpfc-plant: joint server on %s:%u failed: %s\n", bind_addr, (unsigned)jc.port, js.err);
+        fprintf(stderr, "hpfc-plant: joint server on %s:%u failed: %s\n", o.bind_addr, (unsigned)jc.port, js.err);
         hpfc_rdt_server_close(&rdt);
         plant.destroy(&plant);
         return 3;
     }
-    if (can_if) {
+    if (o.can_if) {
         /* the drives' side of the bus: one emulated CiA 402 drive per joint, whose
          * actuals are the plant's and whose targets drive the plant */
-        if (hpfc_can_socketcan_open(&can, can_if)) {
-            fprintf(stderr, "hpfc-plant: CAN %s: %s\n", can_if, can.err);
+        if (hpfc_can_socketcan_open(&can, o.can_if)) {
+            fprintf(stderr, "hpfc-plant: CAN %s: %s\n", o.can_if, can.err);
             return 3;
         }
         for (i = 0; i < chain.n; ++i) {
@@ -224,10 +168,10 @@ int main(int argc, char **argv)
     }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    if (!quiet)
+    if (!o.quiet)
         fprintf(stderr, "hpfc-plant: %s plant, sensor (RDT) on %s:%u, joints (HPJ) on %s:%u, cycle %g ms\n",
-                sc.plant == SIM_PLANT_CVODE ? "cvode" : "ode", bind_addr, (unsigned)rc.port, bind_addr,
-                (unsigned)jc.port, cycle_ms);
+                sc.plant == SIM_PLANT_CVODE ? "cvode" : "ode", o.bind_addr, (unsigned)rc.port, o.bind_addr,
+                (unsigned)jc.port, o.cycle_ms);
     if (plant.read(&plant, &ps)) return 3;
     t0 = now_ns();
     next = t0;
@@ -235,7 +179,7 @@ int main(int argc, char **argv)
         struct timespec ts;
         hpfc_jproto_active_cmd cmd;
         double t = (double)k * sc.plant_dt;
-        if (duration > 0.0 && t >= duration) break;
+        if (o.duration > 0.0 && t >= o.duration) break;
         next += 1000000u;
         ts.tv_sec = (time_t)(next / 1000000000u);
         ts.tv_nsec = (long)(next % 1000000000u);
@@ -244,20 +188,20 @@ int main(int argc, char **argv)
         (void)hpfc_rdt_server_poll(&rdt);
         (void)hpfc_jproto_server_poll(&js);
         hpfc_jproto_server_command(&js, &cmd);
-        if (can_if) {
+        if (o.can_if) {
             struct can_frame f;
             int all_on = 1;
             while (hpfc_can_recv(&can, &f, 0, NULL) == HPFC_PORT_OK)
                 for (i = 0; i < chain.n; ++i) (void)hpfc_cia402_emu_rx(&emu[i], &f, now_ns());
             for (i = 0; i < chain.n; ++i) {
-                hpfc_cia402_emu_set_actual(&emu[i], ps.q[i] * cpr, ps.qd[i] * cpr);
+                hpfc_cia402_emu_set_actual(&emu[i], ps.q[i] * o.cpr, ps.qd[i] * o.cpr);
                 hpfc_cia402_emu_tick(&emu[i], now_ns());
                 while (hpfc_cia402_emu_pop(&emu[i], &f)) (void)hpfc_can_send(&can, &f, 0);
                 if (emu[i].state != HPFC_CIA402_S_OP_ENABLED) all_on = 0;
             }
             if (all_on) {
                 cmd.mode = HPFC_JPROTO_MODE_VELOCITY;
-                for (i = 0; i < chain.n; ++i) cmd.v[i] = (double)emu[i].target / cpr;
+                for (i = 0; i < chain.n; ++i) cmd.v[i] = (double)emu[i].target / o.cpr;
             }
         }
         for (i = 0; i < chain.n; ++i) {
@@ -265,7 +209,7 @@ int main(int argc, char **argv)
                 qd_cmd[i] = cmd.v[i];
             } else {
                 /* holding or stopped: the robot side's own ramp to rest */
-                double dv = decel * sc.plant_dt;
+                double dv = o.decel * sc.plant_dt;
                 qd_cmd[i] = fabs(qd_cmd[i]) <= dv ? 0.0 : qd_cmd[i] - (qd_cmd[i] > 0 ? dv : -dv);
             }
         }
@@ -274,9 +218,9 @@ int main(int argc, char **argv)
             break;
         }
         sim_sensor_sample(&sensor, ps.wrench_s, sc.plant_dt, reading);
-        if (!(dropout_t >= 0.0 && t >= dropout_t && t < dropout_t + dropout_len))
+        if (!(o.dropout_t >= 0.0 && t >= o.dropout_t && t < o.dropout_t + o.dropout_len))
             if (hpfc_rdt_server_sample(&rdt, reading, 0u, (uint32_t)k) == HPFC_PORT_OK) records++;
-        if (k % (uint64_t)cycle_ms == 0) {
+        if (k % (uint64_t)o.cycle_ms == 0) {
             uint32_t all = (1u << chain.n) - 1u;
             if (hpfc_jproto_server_send_state(&js, ps.q, ps.qd, all, 0u, now_ns() - t0) == HPFC_PORT_OK)
                 states++;
@@ -291,7 +235,7 @@ int main(int argc, char **argv)
                (unsigned long long)js.stats.accepted, (unsigned long long)js.stats.missed_cycles,
                (unsigned long long)js.stats.stops, stopped, reason);
     }
-    if (can_if) hpfc_can_close(&can);
+    if (o.can_if) hpfc_can_close(&can);
     hpfc_jproto_server_close(&js);
     hpfc_rdt_server_close(&rdt);
     plant.destroy(&plant);

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli.h"
 #include "metrics.h"
 #include "port_socketcan.h"
 #include "port_udp.h"
@@ -99,15 +100,39 @@ static int addr_port(const char *s, char *addr, size_t cap, uint16_t *port)
     return 0;
 }
 
-static int num(const char *s, double lo, double hi, double *out)
+typedef struct {
+    char raddr[64], saddr[64];
+    uint16_t rport, sport;
+    const char *port_kind, *can_if, *logpath;
+    double cpf, cpt, duration, sens_age, joint_age, stop_time, streak, fifo, cpu, cpr;
+    int lock;
+} run_opts;
+
+static int on_flag(void *user, const char *a, const char *v, char *err, size_t errlen)
 {
-    char *e;
-    double v;
-    errno = 0;
-    v = strtod(s, &e);
-    if (e == s || *e || errno || !isfinite(v) || v < lo || v > hi) return -1;
-    *out = v;
-    return 0;
+    run_opts *o = user;
+    (void)err;
+    (void)errlen;
+    if (!strcmp(a, "--lock")) { o->lock = 1; return 0; }
+    if (!strcmp(a, "--robot")) return addr_port(v, o->raddr, sizeof o->raddr, &o->rport);
+    if (!strcmp(a, "--sensor")) return addr_port(v, o->saddr, sizeof o->saddr, &o->sport);
+    if (!strcmp(a, "--port")) {
+        o->port_kind = v;
+        return strcmp(v, "udp") && strcmp(v, "socketcan") ? -1 : 0;
+    }
+    if (!strcmp(a, "--can")) { o->can_if = v; return 0; }
+    if (!strcmp(a, "--log")) { o->logpath = v; return 0; }
+    if (!strcmp(a, "--counts-per-rad")) return cli_num(v, 1e-3, 1e12, &o->cpr);
+    if (!strcmp(a, "--cpf")) return cli_num(v, 1e-6, 1e12, &o->cpf);
+    if (!strcmp(a, "--cpt")) return cli_num(v, 1e-6, 1e12, &o->cpt);
+    if (!strcmp(a, "--duration")) return cli_num(v, 0.01, 1e7, &o->duration);
+    if (!strcmp(a, "--max-sensor-age-ms")) return cli_num(v, 1, 10000, &o->sens_age);
+    if (!strcmp(a, "--max-joint-age-ms")) return cli_num(v, 1, 10000, &o->joint_age);
+    if (!strcmp(a, "--stop-time")) return cli_num(v, 0.01, 60, &o->stop_time);
+    if (!strcmp(a, "--overrun-streak")) return cli_num(v, 1, 100000, &o->streak);
+    if (!strcmp(a, "--fifo")) return cli_num(v, 1, 99, &o->fifo);
+    if (!strcmp(a, "--cpu")) return cli_num(v, 0, 1023, &o->cpu);
+    return 1;
 }
 
 int main(int argc, char **argv)
@@ -117,91 +142,23 @@ int main(int argc, char **argv)
     static hpfc_port port;
     static hpfc_port_udp udp;
     static hpfc_port_socketcan scan;
-    const char *port_kind = "udp", *can_if = "can0";
-    double cpr = 1e5;
+    static const char *const switches[] = {"--lock", NULL};
     hpfc_port_udp_cfg uc;
     hpfc_chain chain;
     hpfc_sensor_mount mount;
     hpfc_limits lim;
     hpfc_rt_cfg cfg;
     metrics_result mr;
-    char err[300], raddr[64] = "127.0.0.1", saddr[64] = "127.0.0.1";
-    uint16_t rport = 49200, sport = 49152;
-    const char *scen = NULL, *logpath = NULL;
-    double cpf = 1e6, cpt = 1e6, duration = -1.0, sens_age = 100, joint_age = 100, stop_time = 0.3;
-    double streak = 5, fifo = 0, cpu = -1;
-    int i, lock = 0, pass, rc;
+    char err[300];
+    run_opts o = {"127.0.0.1", "127.0.0.1", 49200, 49152, "udp", "can0", NULL,
+                  1e6, 1e6, -1.0, 100, 100, 0.3, 5, 0, -1, 1e5, 0};
+    int i, rc;
     FILE *log = NULL;
     hpfc_rt_reason why;
 
-    if (sim_scenario_default(&sc, err, sizeof err)) return 2;
-    for (pass = 0; pass < 2; ++pass)
-        for (i = 1; i < argc; ++i) {
-            const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-            int bad = 0;
-            if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-                usage(stdout);
-                return 0;
-            }
-            if (!strcmp(a, "--lock")) {
-                lock = 1;
-                continue;
-            }
-            if (a[0] != '-') {
-                if (pass == 0) {
-                    if (scen) {
-                        fprintf(stderr, "hpfc-run: more than one scenario\n");
-                        return 2;
-                    }
-                    scen = a;
-                    if (sim_scenario_load(&sc, a, err, sizeof err)) {
-                        fprintf(stderr, "hpfc-run: %s\n", err);
-                        return 2;
-                    }
-                }
-                continue;
-            }
-            if (!v) {
-                fprintf(stderr, "hpfc-run: %s needs a value\n", a);
-                usage(stderr);
-                return 2;
-            }
-            ++i;
-            if (pass == 0) continue;
-            err[0] = 0;
-            if (!strcmp(a, "--robot")) bad = addr_port(v, raddr, sizeof raddr, &rport);
-            else if (!strcmp(a, "--port")) {
-                port_kind = v;
-                bad = strcmp(v, "udp") && strcmp(v, "socketcan");
-            } else if (!strcmp(a, "--can")) can_if = v;
-            else if (!strcmp(a, "--counts-per-rad")) bad = num(v, 1e-3, 1e12, &cpr);
-            else if (!strcmp(a, "--sensor")) bad = addr_port(v, saddr, sizeof saddr, &sport);
-            else if (!strcmp(a, "--cpf")) bad = num(v, 1e-6, 1e12, &cpf);
-            else if (!strcmp(a, "--cpt")) bad = num(v, 1e-6, 1e12, &cpt);
-            else if (!strcmp(a, "--duration")) bad = num(v, 0.01, 1e7, &duration);
-            else if (!strcmp(a, "--max-sensor-age-ms")) bad = num(v, 1, 10000, &sens_age);
-            else if (!strcmp(a, "--max-joint-age-ms")) bad = num(v, 1, 10000, &joint_age);
-            else if (!strcmp(a, "--stop-time")) bad = num(v, 0.01, 60, &stop_time);
-            else if (!strcmp(a, "--overrun-streak")) bad = num(v, 1, 100000, &streak);
-            else if (!strcmp(a, "--fifo")) bad = num(v, 1, 99, &fifo);
-            else if (!strcmp(a, "--cpu")) bad = num(v, 0, 1023, &cpu);
-            else if (!strcmp(a, "--log")) logpath = v;
-            else if (!strcmp(a, "--set")) bad = sim_scenario_set(&sc, v, err, sizeof err);
-            else {
-                fprintf(stderr, "hpfc-run: unknown option '%s'\n", a);
-                usage(stderr);
-                return 2;
-            }
-            if (bad) {
-                fprintf(stderr, "hpfc-run: bad value for %s: '%s' %s\n", a, v, err);
-                return 2;
-            }
-        }
-    if (sim_scenario_check(&sc, err, sizeof err)) {
-        fprintf(stderr, "hpfc-run: %s\n", err);
-        return 2;
-    }
-    if (duration < 0.0) duration = sc.duration;
+    rc = cli_parse(argc, argv, "hpfc-run", &sc, switches, on_flag, &o, usage);
+    if (rc) return rc == 1 ? 0 : 2;
+    if (o.duration < 0.0) o.duration = sc.duration;
     if (hpfc_robot_sawyer(&chain) != HPFC_OK || hpfc_kin_fk(&chain, sc.q0, &tcp0) != HPFC_OK) return 3;
     if (hpfc_init(&ctrl, &chain, &sc.params, NULL) != HPFC_OK) return 2;
     (void)hpfc_sensor_mount_from_chain(&chain, &mount);
@@ -210,23 +167,23 @@ int main(int argc, char **argv)
         lim.v_max[i] = chain.joint[i].vel_max;
         lim.a_max[i] = 10.0;
     }
-    lim.stop_time_s = stop_time;
+    lim.stop_time_s = o.stop_time;
 
     hpfc_port_udp_config_default(&uc);
-    uc.sensor.sensor_addr = saddr;
-    uc.sensor.sensor_port = sport;
-    uc.sensor.scale.counts_per_force = cpf;
-    uc.sensor.scale.counts_per_torque = cpt;
-    uc.joints.robot_addr = raddr;
-    uc.joints.robot_port = rport;
+    uc.sensor.sensor_addr = o.saddr;
+    uc.sensor.sensor_port = o.sport;
+    uc.sensor.scale.counts_per_force = o.cpf;
+    uc.sensor.scale.counts_per_torque = o.cpt;
+    uc.joints.robot_addr = o.raddr;
+    uc.joints.robot_port = o.rport;
     uc.joints.n = chain.n;
-    if (!strcmp(port_kind, "socketcan")) {
+    if (!strcmp(o.port_kind, "socketcan")) {
         hpfc_port_socketcan_cfg cc;
         hpfc_port_socketcan_config_default(&cc, chain.n);
-        cc.ifname = can_if;
+        cc.ifname = o.can_if;
         for (i = 0; i < chain.n; ++i) {
-            cc.drives.drive[i].counts_per_rad = cpr;
-            cc.drives.drive[i].counts_per_rad_s = cpr;
+            cc.drives.drive[i].counts_per_rad = o.cpr;
+            cc.drives.drive[i].counts_per_rad_s = o.cpr;
         }
         cc.use_sensor = 1;
         cc.sensor = uc.sensor;
@@ -236,37 +193,37 @@ int main(int argc, char **argv)
         rc = hpfc_port_udp_open(&port, &udp, &uc, NULL);
     }
     if (rc) {
-        fprintf(stderr, "hpfc-run: %s port: %s\n", port_kind, port.err);
+        fprintf(stderr, "hpfc-run: %s port: %s\n", o.port_kind, port.err);
         if (port.ops) port.ops->close(&port);
         return 3;
     }
     memset(&cfg, 0, sizeof cfg);
     cfg.period_ns = (uint64_t)(sc.params.Ts * 1e9 + 0.5);
-    cfg.duration_ns = (uint64_t)(duration * 1e9);
-    cfg.max_sensor_age_ns = (uint64_t)(sens_age * 1e6);
-    cfg.max_joint_age_ns = (uint64_t)(joint_age * 1e6);
+    cfg.duration_ns = (uint64_t)(o.duration * 1e9);
+    cfg.max_sensor_age_ns = (uint64_t)(o.sens_age * 1e6);
+    cfg.max_joint_age_ns = (uint64_t)(o.joint_age * 1e6);
     cfg.joint_wait_ns = cfg.period_ns / 4;
-    cfg.max_overrun_streak = (int)streak;
+    cfg.max_overrun_streak = (int)o.streak;
     cfg.Fz_stop = sc.Fz_stop;
     cfg.Fxy_stop = sc.Fxy_stop;
     cfg.cmd_kind = HPFC_CMD_VELOCITY;
-    cfg.sched_fifo_prio = (int)fifo;
-    cfg.lock_memory = lock;
-    cfg.cpu = (int)cpu;
+    cfg.sched_fifo_prio = (int)o.fifo;
+    cfg.lock_memory = o.lock;
+    cfg.cpu = (int)o.cpu;
     cfg.bias_time_s = sc.bias_time;
     if (hpfc_rt_init(&L, &cfg, &port, &ctrl, &mount, &lim, ref_fn, NULL, err, sizeof err)) {
         fprintf(stderr, "hpfc-run: %s\n", err);
         port.ops->close(&port);
         return 2;
     }
-    if (logpath && !(log = fopen(logpath, "w"))) {
-        perror(logpath);
+    if (o.logpath && !(log = fopen(o.logpath, "w"))) {
+        perror(o.logpath);
         port.ops->close(&port);
         return 2;
     }
     L.log = log;
     L.on_cycle = on_cycle;
-    if (metrics_init(&mt, chain.n, sc.params.Ts, (size_t)(duration / sc.params.Ts) + 16)) return 3;
+    if (metrics_init(&mt, chain.n, sc.params.Ts, (size_t)(o.duration / sc.params.Ts) + 16)) return 3;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     why = hpfc_rt_run(&L, &stop_flag, err, sizeof err);

@@ -1,0 +1,90 @@
+/* Command-line walker of the sim programs (see cli.h). */
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+int cli_num(const char *s, double lo, double hi, double *out)
+{
+    char *e;
+    double v;
+    errno = 0;
+    v = strtod(s, &e);
+    if (e == s || *e || errno || !isfinite(v) || v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+static int is_switch(const char *a, const char *const *switches)
+{
+    int k;
+    for (k = 0; switches && switches[k]; ++k)
+        if (!strcmp(a, switches[k])) return 1;
+    return 0;
+}
+
+int cli_parse(int argc, char **argv, const char *prog, sim_scenario *sc,
+              const char *const *switches, cli_flag_fn fn, void *user,
+              void (*usage)(FILE *))
+{
+    const char *scen = NULL;
+    char err[320];
+    int pass, i;
+    if (sim_scenario_default(sc, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", prog, err);
+        return 2;
+    }
+    for (pass = 0; pass < 2; ++pass)
+        for (i = 1; i < argc; ++i) {
+            const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+            int r;
+            if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+                usage(stdout);
+                return 1;
+            }
+            if (a[0] != '-') {
+                if (pass == 1) continue;
+                if (scen) {
+                    fprintf(stderr, "%s: more than one scenario ('%s', '%s')\n", prog, scen, a);
+                    return 2;
+                }
+                scen = a;
+                if (sim_scenario_load(sc, scen, err, sizeof err)) {
+                    fprintf(stderr, "%s: %s\n", prog, err);
+                    return 2;
+                }
+                continue;
+            }
+            if (is_switch(a, switches)) {
+                v = NULL;
+            } else {
+                if (!v || !v[0]) {
+                    fprintf(stderr, "%s: %s needs a value\n", prog, a);
+                    usage(stderr);
+                    return 2;
+                }
+                ++i;
+            }
+            if (pass == 0) continue;
+            err[0] = 0;
+            r = !strcmp(a, "--set") ? (sim_scenario_set(sc, v, err, sizeof err) ? -1 : 0)
+                                    : fn(user, a, v, err, sizeof err);
+            if (r == 1) {
+                fprintf(stderr, "%s: unknown option '%s'\n", prog, a);
+                usage(stderr);
+                return 2;
+            }
+            if (r < 0) {
+                fprintf(stderr, "%s: bad value for %s: '%s'%s%s\n", prog, a, v ? v : "",
+                        err[0] ? ": " : "", err);
+                return 2;
+            }
+        }
+    if (sim_scenario_check(sc, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", prog, err);
+        return 2;
+    }
+    return 0;
+}

@@ -1,0 +1,26 @@
+/* The command line of the sim programs (hpfc-plant, hpfc-run): the one positional
+ * argument is a scenario file, loaded first, so every flag then overrides it whatever
+ * its place; each flag is handed to the program's own function. */
+#ifndef HPFC_SIM_CLI_H
+#define HPFC_SIM_CLI_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "scenario.h"
+
+/** A program's flag handler: value is NULL for the switches named in cli_parse.
+ *  Returns 0 when taken, 1 for an unknown flag, -1 for a bad value (err may say why). */
+typedef int (*cli_flag_fn)(void *user, const char *flag, const char *value, char *err,
+                           size_t errlen);
+
+/** Parses argv. switches: NULL-terminated flags that take no value. Returns 0 to run,
+ *  1 when help was printed (exit 0), 2 after printing an error (exit 2). */
+int cli_parse(int argc, char **argv, const char *prog, sim_scenario *sc,
+              const char *const *switches, cli_flag_fn fn, void *user,
+              void (*usage)(FILE *));
+
+/** A finite number in [lo, hi], the whole string; 0 or -1. */
+int cli_num(const char *s, double lo, double hi, double *out);
+
+#endif
