@@ -10,7 +10,6 @@
 #  - no run sends a non-finite command.
 # Real time: about a minute. Ports 41152/41200 on 127.0.0.1 only.
 build=${BUILD:-build}
-py=/usr/bin/python3
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"; kill $(jobs -p) 2>/dev/null' EXIT
 scen=sim/scenarios/e1_circle_obstacle.ini
