@@ -13,6 +13,7 @@
 #include "hpfc/robots.h"
 #include "hpfc/params.h"
 #include "hpfc/wrench.h"
+#include "hpfc/payload.h"
 #include "hpfc/commutation.h"
 #include "hpfc/priority.h"
 #include "hpfc/controller.h"
