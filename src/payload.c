@@ -48,6 +48,22 @@ hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
     return HPFC_OK;
 }
 
+hpfc_status hpfc_payload_gravity_in_sensor(const hpfc_chain *c, const double *q,
+                                           const double g_base[3], double g_s[3])
+{
+    hpfc_kin k;
+    hpfc_pose S;
+    hpfc_status st;
+    int i;
+    if (!c || !q || !g_base || !g_s) return HPFC_E_NULL;
+    if (!finite_n(g_base, 3)) return HPFC_E_NONFINITE;
+    st = hpfc_kin_eval(c, q, &k);
+    if (st != HPFC_OK) return st;
+    hpfc_pose_mul(&k.flange, &c->sensor, &S);
+    for (i = 0; i < 3; ++i) g_s[i] = S.R[0][i] * g_base[0] + S.R[1][i] * g_base[1] + S.R[2][i] * g_base[2];
+    return HPFC_OK;
+}
+
 void hpfc_payload_ident_init(hpfc_payload_ident *id)
 {
     if (id) memset(id, 0, sizeof *id);

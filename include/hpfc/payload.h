@@ -4,6 +4,7 @@
 #ifndef HPFC_PAYLOAD_H
 #define HPFC_PAYLOAD_H
 
+#include "hpfc/kin.h"
 #include "hpfc/status.h"
 
 #ifdef __cplusplus
@@ -27,6 +28,11 @@ void hpfc_payload_weight(const hpfc_payload *p, const double g_s[3], double w[6]
  *  zeroed). */
 hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
                                     const double raw[6], double out[6]);
+
+/** Gravity in the sensor frame at joint positions q: g_s = R_bs' g_base, R_bs the
+ *  sensor's orientation (base -> flange -> sensor). g_base is e.g. [0 0 -9.81]. */
+hpfc_status hpfc_payload_gravity_in_sensor(const hpfc_chain *c, const double *q,
+                                           const double g_base[3], double g_s[3]);
 
 /** Least-squares identification from static poses. The model of one reading is linear
  *  in the unknowns: F = b_F + m g_s (unknowns b_F, m) and T = b_T + (m c) x g_s

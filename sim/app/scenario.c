@@ -282,6 +282,15 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             a[3] = s->tcp0[1] + fmax(x[1], x[3]);
             return 0;
         }
+    } else if (!strcmp(sec, "payload")) {
+        if (!strcmp(key, "compensate")) {
+            double d;
+            if (num1(v, &d, 0.0, 1.0, err, errlen)) return -1;
+            s->payload_comp = d != 0.0;
+            return 0;
+        }
+        if (!strcmp(key, "mass")) return num1(v, &s->payload.mass, 0.0, 50.0, err, errlen);
+        if (!strcmp(key, "com")) return parse_numbers(v, s->payload.com, 3, err, errlen);
     } else if (!strcmp(sec, "safety")) {
         if (!strcmp(key, "Fz_stop")) return num1(v, &s->Fz_stop, 1.0, 1e4, err, errlen);
         if (!strcmp(key, "Fxy_stop")) return num1(v, &s->Fxy_stop, 1.0, 1e4, err, errlen);
@@ -342,7 +351,7 @@ int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errle
                 obst = s->scene.nobst - 1;
             } else if (strcmp(sec, "run") && strcmp(sec, "controller") && strcmp(sec, "reference") &&
                        strcmp(sec, "target") && strcmp(sec, "plant") && strcmp(sec, "sensor") &&
-                       strcmp(sec, "metrics") && strcmp(sec, "safety")) {
+                       strcmp(sec, "metrics") && strcmp(sec, "safety") && strcmp(sec, "payload")) {
                 msg(err, errlen, "%s:%d: unknown section [%s]", path, lineno, sec);
                 fclose(fp);
                 return -1;

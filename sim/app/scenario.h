@@ -23,6 +23,9 @@ typedef struct {
     double bias_time;           /**< software bias: mean sensor reading over this long at
                                      rest before the controller starts, s */
     hpfc_params params;         /**< controller (Ts is the control period) */
+    int payload_comp;           /**< 1: remove the payload model's weight from every reading */
+    hpfc_payload payload;       /**< the model (mass, com in the sensor frame); its bias
+                                     is replaced by the software bias at start */
     /* reference, in the work frame: origin at the TCP at q0, base axes */
     sim_ref_kind ref;
     double ref_radius, ref_period, ref_phase;

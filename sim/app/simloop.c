@@ -49,6 +49,19 @@ static void put6(FILE *f, const double *x)
     for (i = 0; i < 6; ++i) fprintf(f, ",%.9g", x[i]);
 }
 
+/* The reading the controller's mapping receives: with payload compensation, the model's
+ * weight at the current orientation removed (the software bias then sees no tool). */
+static void compensated(const sim_scenario *sc, const hpfc_chain *chain, const double *q,
+                        const double raw[6], double out[6])
+{
+    static const double g_base[3] = {0.0, 0.0, -9.81};
+    double g_s[3];
+    int i;
+    if (!sc->payload_comp || hpfc_payload_gravity_in_sensor(chain, q, g_base, g_s) != HPFC_OK ||
+        hpfc_payload_compensate(&sc->payload, g_s, raw, out) != HPFC_OK)
+        for (i = 0; i < 6; ++i) out[i] = raw[i];
+}
+
 int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char *err,
             size_t errlen)
 {
@@ -102,8 +115,10 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
         double acc[6] = {0};
         for (j = 0; j < nb; ++j) {
             if (plant.step(&plant, qd_cmd, sc->plant_dt) || plant.read(&plant, &ps)) break;
+            double c6[6];
             sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
-            for (i = 0; i < 6; ++i) acc[i] += reading[i];
+            compensated(sc, &chain, ps.q, reading, c6);
+            for (i = 0; i < 6; ++i) acc[i] += c6[i];
         }
         if (nb > 0)
             for (i = 0; i < 6; ++i) mount.bias[i] = acc[i] / nb;
@@ -128,7 +143,11 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
             in.q[i] = ps.q[i];
             in.qd[i] = ps.qd[i];
         }
-        st = hpfc_wrench_to_tcp(&mount, reading, in.wrench);
+        {
+            double c6[6];
+            compensated(sc, &chain, ps.q, reading, c6);
+            st = hpfc_wrench_to_tcp(&mount, c6, in.wrench);
+        }
         sim_reference(sc, &tcp0, t, &in.ref);
         in.dt = p->Ts;
         if (st == HPFC_OK) st = hpfc_step(&ctrl, &in, &out);

@@ -133,6 +133,35 @@ static void e3_tilt(sim_plant_kind plant)
 static void test_e3_ode(void **st) { (void)st; e3_tilt(SIM_PLANT_ODE); }
 static void test_e3_cvode(void **st) { (void)st; e3_tilt(SIM_PLANT_CVODE); }
 
+/* A 1 kg tool through E3's tilts: with the payload model compensated the run is as good
+ * as with the light tool (normal-force error within 10% of it, the E3 force band holds);
+ * without, the weight's changing projection shows up as force error. */
+static void heavy_tool(sim_plant_kind plant)
+{
+    sim_result light, raw, comp;
+    char err[300];
+    load("sim/scenarios/e3_fast_target.ini", plant, 18.0);
+    run(&light, NULL);
+    assert_int_equal(sim_scenario_set(&sc, "plant.tool_mass=1.0", err, sizeof err), 0);
+    assert_int_equal(sim_scenario_set(&sc, "payload.mass=1.0", err, sizeof err), 0);
+    /* the tool's centre: 5 mm from the sensor origin along the tool axis */
+    assert_int_equal(sim_scenario_set(&sc, "payload.com=0 0 0.005", err, sizeof err), 0);
+    run(&raw, NULL);
+    assert_int_equal(sim_scenario_set(&sc, "payload.compensate=1", err, sizeof err), 0);
+    run(&comp, NULL);
+    print_message("%s e3 1 kg tool: E_eq_z %.3f N compensated, %.3f N raw, %.3f N light tool; "
+                  "max|dFz| %.2f / %.2f / %.2f N\n",
+                  pname(plant), comp.m.E_eq_z, raw.m.E_eq_z, light.m.E_eq_z, comp.max_dFz_after,
+                  raw.max_dFz_after, light.max_dFz_after);
+    assert_int_equal((int)comp.end, (int)SIM_END_OK);
+    assert_true(comp.m.E_eq_z <= 1.1 * light.m.E_eq_z);
+    assert_true(comp.max_dFz_after <= FZ_BAND_E3);
+    assert_true(raw.max_dFz_after > 2.0 * comp.max_dFz_after); /* the test can see it */
+}
+
+static void test_heavy_tool_ode(void **st) { (void)st; heavy_tool(SIM_PLANT_ODE); }
+static void test_heavy_tool_cvode(void **st) { (void)st; heavy_tool(SIM_PLANT_CVODE); }
+
 static void softened(sim_plant_kind plant)
 {
     sim_result hard, soft;
@@ -196,6 +225,8 @@ int main(void)
         cmocka_unit_test(test_e2_cvode),
         cmocka_unit_test(test_e3_ode),
         cmocka_unit_test(test_e3_cvode),
+        cmocka_unit_test(test_heavy_tool_ode),
+        cmocka_unit_test(test_heavy_tool_cvode),
         cmocka_unit_test(test_softened_ode),
         cmocka_unit_test(test_softened_cvode),
         cmocka_unit_test(test_deterministic_ode),
