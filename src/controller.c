@@ -76,6 +76,17 @@ static int all_finite(const double *x, int n)
     return 1;
 }
 
+hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6])
+{
+    int i;
+    if (c == NULL || delta == NULL) return HPFC_E_NULL;
+    if (!c->ready) return HPFC_E_NOT_INIT;
+    if (!all_finite(delta, 6)) return HPFC_E_NONFINITE;
+    if (c->state.started)
+        for (i = 0; i < 6; ++i) c->state.F_filt[i] += delta[i];
+    return HPFC_OK;
+}
+
 /* A reference orientation that is not a rotation would make the error meaningless. */
 static int is_rotation(const double R[3][3])
 {

@@ -113,6 +113,12 @@ hpfc_status hpfc_set_params(hpfc_ctrl *c, const hpfc_params *p, const char **bad
  *  the first (backward differences are zero on a first step). */
 hpfc_status hpfc_reset(hpfc_ctrl *c);
 
+/** Tells the controller that the wrench it is given jumps by delta (TCP convention, N and
+ *  N m) for a reason other than contact, e.g. a sensor re-bias: the filter state moves
+ *  with it, so the backward difference of the next period sees no step and the command
+ *  no spike. HPFC_E_NONFINITE on NaN/Inf in delta. */
+hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6]);
+
 /** One control period. Checks every input (finite; dt within its ratio bounds of Ts),
  *  then computes qdd_c = qdd_3 (or qdd_2 for n <= 6).
  *  Returns HPFC_OK; HPFC_E_NULL, HPFC_E_NOT_INIT, HPFC_E_NONFINITE, HPFC_E_RANGE for bad

@@ -494,6 +494,55 @@ static void test_super_twisting_state(void **st)
     assert_true(c.state.st_int[0] == 0.0);
 }
 
+/* A re-bias makes the given wrench jump; announced with hpfc_shift_wrench, the next
+ * period sees no rate and commands what it would have without the jump, less only the
+ * effect of the force level itself. */
+static void test_rebias_without_spike(void **st)
+{
+    hpfc_chain chain;
+    hpfc_ctrl a, b;
+    hpfc_params p;
+    hpfc_input in;
+    hpfc_output oa, ob;
+    const double jump[6] = {0.0, 0.0, -0.3, 0.0, 0.0, 0.0};
+    int k, i;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
+    hpfc_params_default(&p);
+    assert_int_equal(hpfc_init(&a, &chain, &p, NULL), HPFC_OK);
+    assert_int_equal(hpfc_init(&b, &chain, &p, NULL), HPFC_OK);
+    memset(&in, 0, sizeof in);
+    memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+    assert_int_equal(hpfc_kin_fk(&chain, in.q, &in.ref.pose), HPFC_OK);
+    in.dt = p.Ts;
+    in.wrench[2] = 15.0;
+    for (k = 0; k < 5; ++k) {
+        assert_int_equal(hpfc_step(&a, &in, &oa), HPFC_OK);
+        assert_int_equal(hpfc_step(&b, &in, &ob), HPFC_OK);
+    }
+    in.wrench[2] += jump[2];
+    assert_int_equal(hpfc_shift_wrench(&b, jump), HPFC_OK);
+    assert_int_equal(hpfc_step(&a, &in, &oa), HPFC_OK);  /* unannounced: a rate spike */
+    assert_int_equal(hpfc_step(&b, &in, &ob), HPFC_OK);
+    assert_true(fabs(oa.dsigma_eq[0]) > 10.0);            /* -0.3 N in 20 ms, filtered */
+    assert_true(fabs(ob.dsigma_eq[0]) < 1e-9);
+    assert_true(fabs(ob.phi_eq[0] - ob.sigma_eq[0]) < 1e-9);
+    {
+        double na = 0.0, nb = 0.0;
+        for (i = 0; i < 7; ++i) {
+            na = fmax(na, fabs(oa.qdd_c[i]));
+            nb = fmax(nb, fabs(ob.qdd_c[i]));
+        }
+        print_message("re-bias by 0.3 N: max |qdd| %.3f unannounced, %.3f announced\n", na, nb);
+        assert_true(nb < 0.5 * na);
+    }
+    assert_int_equal(hpfc_shift_wrench(&b, NULL), HPFC_E_NULL);
+    {
+        double bad[6] = {0, 0, NAN, 0, 0, 0};
+        assert_int_equal(hpfc_shift_wrench(&b, bad), HPFC_E_NONFINITE);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -505,6 +554,7 @@ int main(void)
         cmocka_unit_test(test_input_errors),
         cmocka_unit_test(test_first_step_and_rates),
         cmocka_unit_test(test_super_twisting_state),
+        cmocka_unit_test(test_rebias_without_spike),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
