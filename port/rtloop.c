@@ -207,14 +207,23 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
     if (!L->stopping && c->duration_ns && now_ns - L->t0_ns >= c->duration_ns)
         begin_stop(L, HPFC_RT_DONE, t);
 
-    /* software bias at rest, then control */
+    /* software bias at rest, then control; the payload's weight, when modelled, is
+     * removed first, at the current orientation */
     if (!L->stopping && L->have_joints && L->have_wrench) {
+        double w[6];
+        for (i = 0; i < 6; ++i) w[i] = L->wrench.w[i];
+        if (c->payload) {
+            static const double g_base[3] = {0.0, 0.0, -9.81};
+            double g_s[3];
+            if (hpfc_payload_gravity_in_sensor(&L->ctrl->chain, L->joints.q, g_base, g_s) == HPFC_OK)
+                (void)hpfc_payload_compensate(c->payload, g_s, L->wrench.w, w);
+        }
         if (t < c->bias_time_s) {
             static const double zero[HPFC_MAX_DOF];
             /* the mean of the samples at rest is the software bias (RDT's 0x0042) */
             L->bias_count++;
             for (i = 0; i < 6; ++i) {
-                L->bias_sum[i] += L->wrench.w[i];
+                L->bias_sum[i] += w[i];
                 L->mount.bias[i] = L->bias_sum[i] / (double)L->bias_count;
             }
             qdd = zero;
@@ -224,7 +233,7 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
                 in.q[i] = L->joints.q[i];
                 in.qd[i] = L->joints.qd[i];
             }
-            st = hpfc_wrench_to_tcp(&L->mount, L->wrench.w, in.wrench);
+            st = hpfc_wrench_to_tcp(&L->mount, w, in.wrench);
             /* the reference's clock starts with control, after the bias window */
             L->ref_fn(L->ref_user, t - c->bias_time_s, &in.ref);
             in.dt = dt;

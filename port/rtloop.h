@@ -52,6 +52,8 @@ typedef struct {
     int lock_memory;               /**< mlockall(MCL_CURRENT | MCL_FUTURE) */
     int cpu;                       /**< pin to this CPU, -1: no affinity */
     double bias_time_s;            /**< software bias window at start, 0 = none */
+    const hpfc_payload *payload;   /**< tool model whose weight is removed from every
+                                        sample at the current orientation; NULL: none */
 } hpfc_rt_cfg;
 
 /** Latency histogram: 1 us bins up to HPFC_RT_HIST_US, one overflow bin. */

@@ -211,6 +211,7 @@ int main(int argc, char **argv)
     cfg.lock_memory = o.lock;
     cfg.cpu = (int)o.cpu;
     cfg.bias_time_s = sc.bias_time;
+    cfg.payload = sc.payload_comp ? &sc.payload : NULL;
     if (hpfc_rt_init(&L, &cfg, &port, &ctrl, &mount, &lim, ref_fn, NULL, err, sizeof err)) {
         fprintf(stderr, "hpfc-run: %s\n", err);
         port.ops->close(&port);

@@ -42,6 +42,10 @@ typedef struct {
 #define PERIOD_NS 20000000u
 #define STOP_TIME 0.3
 
+static const hpfc_payload *run_payload; /* the loop's tool model for the next run */
+static const char *run_tool_mass;       /* "plant.tool_mass=..." for the next run */
+static const char *run_scenario = "sim/scenarios/e1_circle_obstacle.ini";
+
 static void run(const hpfc_fault_cfg *fc, double duration, uint64_t overrun_from_ns, run_out *o)
 {
     char err[300];
@@ -53,8 +57,9 @@ static void run(const hpfc_fault_cfg *fc, double duration, uint64_t overrun_from
     int i;
     memset(o, 0, sizeof *o);
     assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
-    if (sim_scenario_load(&sc, "sim/scenarios/e1_circle_obstacle.ini", err, sizeof err)) fail_msg("%s", err);
+    if (sim_scenario_load(&sc, run_scenario, err, sizeof err)) fail_msg("%s", err);
     sc.plant = SIM_PLANT_CVODE;
+    if (run_tool_mass && sim_scenario_set(&sc, run_tool_mass, err, sizeof err)) fail_msg("%s", err);
     vclock = 1000000000u;
     vextra = 0;
     assert_int_equal(sim_port_open(&sim_p, &sp, &sc, vnow), HPFC_PORT_OK);
@@ -80,6 +85,7 @@ static void run(const hpfc_fault_cfg *fc, double duration, uint64_t overrun_from
     cfg.cmd_kind = HPFC_CMD_VELOCITY;
     cfg.cpu = -1;
     cfg.bias_time_s = 0.1;
+    cfg.payload = run_payload;
     if (hpfc_rt_init(&L, &cfg, &fault_p, &ctrl, &mount, &lim, ref_fn, NULL, err, sizeof err))
         fail_msg("%s", err);
     for (k = 0; k < 100000; ++k) {
@@ -220,6 +226,33 @@ static void test_device_faults(void **st)
     assert_int_equal((int)o.reason, (int)HPFC_RT_SENSOR_FAULT);
 }
 
+/* A 1 kg tool on E3's moving, tilting target through the loop with the payload model:
+ * the true normal force stays in E3's band (3 N). (The effect of leaving the model out
+ * is pinned on the controller's measured force in test_sim_closed_loop's heavy_tool.) */
+static void test_heavy_tool_payload(void **st)
+{
+    static const hpfc_payload tool = {1.0, {0.0, 0.0, 0.005}, {0, 0, 0, 0, 0, 0}};
+    hpfc_fault_cfg fc;
+    run_out with, without;
+    char err[300];
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    run_tool_mass = "plant.tool_mass=1.0";
+    run_scenario = "sim/scenarios/e3_fast_target.ini";
+    run_payload = NULL;
+    run(&fc, 16.0, 0, &without);
+    run_payload = &tool;
+    run(&fc, 16.0, 0, &with);
+    run_payload = NULL;
+    run_tool_mass = NULL;
+    run_scenario = "sim/scenarios/e1_circle_obstacle.ini";
+    (void)err;
+    print_message("1 kg tool through the loop: max|dFz| %.2f N with the payload model, %.2f N without\n",
+                  with.max_dfz_after, without.max_dfz_after);
+    assert_int_equal((int)with.reason, (int)HPFC_RT_DONE);
+    assert_true(with.max_dfz_after <= 3.0);
+}
+
 static void test_overrun_streak(void **st)
 {
     hpfc_fault_cfg fc;
@@ -240,6 +273,7 @@ int main(void)
         cmocka_unit_test(test_short_dropout_rides),
         cmocka_unit_test(test_stale_and_joints),
         cmocka_unit_test(test_device_faults),
+        cmocka_unit_test(test_heavy_tool_payload),
         cmocka_unit_test(test_overrun_streak),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
