@@ -6,7 +6,8 @@ what=${1:-build}
 pkgs_build="gcc make libc6-dev"
 # The simulated plants and the demo's plots.
 pkgs_sim="$pkgs_build libode-dev libsundials-dev libccd-dev gnuplot-nox"
-pkgs_test="$pkgs_sim libcmocka-dev liblapack-dev libblas-dev"
+# iproute2: the vcan test creates vcan0 where the kernel has CAN
+pkgs_test="$pkgs_sim libcmocka-dev liblapack-dev libblas-dev iproute2"
 case "$what" in
   build) want=$pkgs_build ;;
   sim)   want=$pkgs_sim ;;
