@@ -366,19 +366,18 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 
     /* Lines 13-14 and 19: level 3, A_3 = I, so pinv(A_3 N_2) = N_2 (a projector). */
     if (n > 6) {
-        for (i = 0; i < n; ++i)
-            r3[i] = -p->K_3v * in->qd[i] + p->K_3p * (p->q0[i] - in->q[i]) - qdd[i];
-        hpfc_nullspace_project(&ns, r3, r3);
-        for (i = 0; i < n; ++i) qdd[i] += r3[i];
-        out->rank3 = n - ns.k;
-        {
-            double s2 = 0.0;
-            for (i = 0; i < n; ++i) {
-                double e3 = qdd[i] - (-p->K_3v * in->qd[i] + p->K_3p * (p->q0[i] - in->q[i]));
-                s2 += e3 * e3;
-            }
-            out->res[2] = sqrt(s2);
+        double b3[HPFC_MAX_DOF], s2 = 0.0;
+        for (i = 0; i < n; ++i) {
+            b3[i] = -p->K_3v * in->qd[i] + p->K_3p * (p->q0[i] - in->q[i]);
+            r3[i] = b3[i] - qdd[i];
         }
+        hpfc_nullspace_project(&ns, r3, r3);
+        for (i = 0; i < n; ++i) {
+            qdd[i] += r3[i];
+            s2 += (qdd[i] - b3[i]) * (qdd[i] - b3[i]);
+        }
+        out->rank3 = n - ns.k;
+        out->res[2] = sqrt(s2);
     }
 
     /* Defensive: the checks above make this unreachable, but a joint must never see
