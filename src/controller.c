@@ -212,7 +212,10 @@ static int level1_task(hpfc_ctrl *c, const double F[6], const double dF[6], doub
     if (Fxy > p->Fxy_eps) {
         hx = F[0] / Fxy;
         hy = F[1] / Fxy;
-        dFxy = hx * dF[0] + hy * dF[1];
+        /* Below in_rate_floor the rate term is left out: friction that reverses when the
+         * tool stops rebuilds in one period, and that rate alone would read as an
+         * obstacle and hold the tool (docs/params.md). */
+        if (Fxy >= p->in_rate_floor) dFxy = hx * dF[0] + hy * dF[1];
     }
     out->sigma_in = Fxy - p->Fxy_max;
     out->phi_in = out->sigma_in + p->K_in * dFxy;

@@ -43,6 +43,8 @@ void hpfc_params_default(hpfc_params *p)
     for (i = 0; i < 3; ++i) p->K_st[i] = 1.0;
     p->st_int_max = 2.0;
     p->Fxy_eps = 1e-6;
+    /* not in the paper: see docs/params.md (friction reversing at a stop) */
+    p->in_rate_floor = 5.0;
     p->track_mask = HPFC_TRACK_X | HPFC_TRACK_Y | HPFC_TRACK_RZ;
     p->K_Tv = 5.0;
     p->K_Tp = 3.0;
@@ -105,6 +107,7 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(nonneg_fin(p->K_t), "K_t");
     REQUIRE(nonneg_fin(p->st_int_max), "st_int_max");
     REQUIRE(pos_fin(p->Fxy_eps) && p->Fxy_eps < p->Fxy_max, "Fxy_eps");
+    REQUIRE(nonneg_fin(p->in_rate_floor) && p->in_rate_floor < p->Fxy_max, "in_rate_floor");
     REQUIRE(p->track_mask <= 0x3fu, "track_mask");
     /* K_Tv divides K_Tp in the level-2 switching surface. */
     REQUIRE(pos_fin(p->K_Tv), "K_Tv");

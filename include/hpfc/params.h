@@ -65,6 +65,9 @@ typedef struct {
     double K_st[3];         /**< super-twisting integral gain per equality, 1/s */
     double st_int_max;      /**< bound on |super-twisting integral|, s (anti wind-up) */
     double Fxy_eps;         /**< below this lateral force, N, H_in is a zero row */
+    double in_rate_floor;   /**< the rate term K_in dFxy of phi_in counts only while
+                                 Fxy >= this, N (default 5: above polishing friction); 0 is the
+                                 paper's phi_in. docs/params.md: friction reversing */
     /* level 2 */
     unsigned track_mask;    /**< HPFC_TRACK_* bits; default X|Y|RZ (the paper) */
     double K_Tv;            /**< velocity gain, 1/s (5.0) */

@@ -1,9 +1,98 @@
-/* Level-2 reference of a scenario: the circle (or a fixed point) with its analytic
+/* Level-2 reference of a scenario: the circle, a raster over a patch, a polyline of
+ * waypoints (rest-to-rest trapezoidal speed per segment) or a fixed point, with analytic
  * velocity and acceleration. Shared by the sim loop and the programs on the port. */
 #include "reference.h"
 
 #include <math.h>
 #include <string.h>
+
+/* The polyline of a raster or waypoints reference, work frame, starting at the start
+ * point (0, 0). Returns the vertex count. */
+static int polyline(const sim_scenario *sc, double v[][2])
+{
+    int n = 0, k;
+    v[n][0] = 0.0;
+    v[n][1] = 0.0;
+    n++;
+    if (sc->ref == SIM_REF_WAYPOINTS) {
+        for (k = 0; k < sc->n_way && n < SIM_MAX_WAYPOINTS; ++k, ++n) {
+            v[n][0] = sc->way[k][0];
+            v[n][1] = sc->way[k][1];
+        }
+        return n;
+    }
+    /* raster: along +x, up one spacing, back along -x, ... until the height is covered */
+    for (k = 0; n + 2 <= SIM_MAX_WAYPOINTS; ++k) {
+        double y = k * sc->ref_spacing;
+        double x_end = (k % 2 == 0) ? sc->ref_width : 0.0;
+        if (y > sc->ref_height + 1e-12) break;
+        if (k > 0) {
+            v[n][0] = v[n - 1][0];
+            v[n][1] = y;
+            n++;
+        }
+        v[n][0] = x_end;
+        v[n][1] = y;
+        n++;
+    }
+    return n;
+}
+
+/* Position s, speed ds and acceleration dds at time t into a rest-to-rest move of length
+ * L with speed bound vm and acceleration bound am (trapezoid, or triangle when short).
+ * Returns the move's duration. */
+static double trapezoid(double L, double vm, double am, double t, double *s, double *ds,
+                        double *dds)
+{
+    double ta = vm / am, da = 0.5 * vm * ta, T, tc;
+    if (2.0 * da > L) { /* triangle: never reaches vm */
+        ta = sqrt(L / am);
+        vm = am * ta;
+        da = 0.5 * L;
+    }
+    tc = (L - 2.0 * da) / vm;
+    T = 2.0 * ta + tc;
+    if (t <= 0.0) {
+        *s = 0.0; *ds = 0.0; *dds = 0.0;
+    } else if (t < ta) {
+        *s = 0.5 * am * t * t; *ds = am * t; *dds = am;
+    } else if (t < ta + tc) {
+        *s = da + vm * (t - ta); *ds = vm; *dds = 0.0;
+    } else if (t < T) {
+        double u = T - t;
+        *s = L - 0.5 * am * u * u; *ds = am * u; *dds = -am;
+    } else {
+        *s = L; *ds = 0.0; *dds = 0.0;
+    }
+    return T;
+}
+
+static void path_reference(const sim_scenario *sc, double t, hpfc_ref *ref)
+{
+    double v[SIM_MAX_WAYPOINTS][2];
+    int n = polyline(sc, v), k;
+    double t0 = 0.0;
+    /* past the end: rest on the last point */
+    ref->pose.p[0] = sc->tcp0[0] + v[n - 1][0];
+    ref->pose.p[1] = sc->tcp0[1] + v[n - 1][1];
+    for (k = 0; k + 1 < n; ++k) {
+        double dx = v[k + 1][0] - v[k][0], dy = v[k + 1][1] - v[k][1], L = hypot(dx, dy);
+        double s, ds, dds, T;
+        if (L < 1e-9) continue;
+        T = trapezoid(L, sc->ref_speed, sc->ref_accel, t - t0, &s, &ds, &dds);
+        if (t - t0 < T) {
+            double ux = dx / L, uy = dy / L;
+            ref->pose.p[0] = sc->tcp0[0] + v[k][0] + s * ux;
+            ref->pose.p[1] = sc->tcp0[1] + v[k][1] + s * uy;
+            ref->twist[0] = ds * ux;
+            ref->twist[1] = ds * uy;
+            ref->accel[0] = dds * ux;
+            ref->accel[1] = dds * uy;
+            return;
+        }
+        t0 += T;
+    }
+}
 
 /* The reference of level 2 at t: the circle (or a fixed point) in the work frame, with
  * its analytic velocity and acceleration, tool z pointing down. */
@@ -23,6 +112,10 @@ void sim_reference(const sim_scenario *sc, const hpfc_pose *tcp0, double t, hpfc
     }
     ref->flags = HPFC_REF_HAS_TWIST | HPFC_REF_HAS_ACCEL;
     for (i = 0; i < 3; ++i) ref->pose.p[i] = sc->tcp0[i];
+    if (sc->ref == SIM_REF_RASTER || sc->ref == SIM_REF_WAYPOINTS) {
+        path_reference(sc, t, ref);
+        return;
+    }
     if (sc->ref == SIM_REF_FIXED || r <= 0.0) return;
     cx = sc->tcp0[0] + (sc->ref_center_set ? sc->ref_center[0] : -r * cos(sc->ref_phase));
     cy = sc->tcp0[1] + (sc->ref_center_set ? sc->ref_center[1] : -r * sin(sc->ref_phase));

@@ -42,6 +42,11 @@ int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
     s->ref_period = 10.0;
     s->ref_phase = 3.14159265358979323846; /* start at the circle's -x point */
     s->ref_yaw = NAN;
+    s->ref_width = 0.12;
+    s->ref_height = 0.06;
+    s->ref_spacing = 0.015;
+    s->ref_speed = 0.03;
+    s->ref_accel = 0.1;
     if (hpfc_robot_sawyer(&c) != HPFC_OK || hpfc_kin_fk(&c, s->q0, &tcp) != HPFC_OK) {
         msg(err, errlen, "internal: Sawyer model failed");
         return -1;
@@ -212,13 +217,29 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         if (!strcmp(key, "type")) {
             if (!strcmp(v, "circle")) s->ref = SIM_REF_CIRCLE;
             else if (!strcmp(v, "fixed")) s->ref = SIM_REF_FIXED;
+            else if (!strcmp(v, "raster")) s->ref = SIM_REF_RASTER;
+            else if (!strcmp(v, "waypoints")) s->ref = SIM_REF_WAYPOINTS;
             else {
-                msg(err, errlen, "reference type must be circle or fixed, not '%s'", v);
+                msg(err, errlen, "reference type must be circle, fixed, raster or waypoints, not '%s'", v);
                 return -1;
             }
             return 0;
         }
         if (!strcmp(key, "radius")) return num1(v, &s->ref_radius, 0.0, 1.0, err, errlen);
+        if (!strcmp(key, "width")) return num1(v, &s->ref_width, 1e-4, 2.0, err, errlen);
+        if (!strcmp(key, "height")) return num1(v, &s->ref_height, 0.0, 2.0, err, errlen);
+        if (!strcmp(key, "spacing")) return num1(v, &s->ref_spacing, 1e-4, 1.0, err, errlen);
+        if (!strcmp(key, "speed")) return num1(v, &s->ref_speed, 1e-4, 1.0, err, errlen);
+        if (!strcmp(key, "accel")) return num1(v, &s->ref_accel, 1e-4, 10.0, err, errlen);
+        if (!strcmp(key, "point")) {
+            if (s->n_way >= SIM_MAX_WAYPOINTS) {
+                msg(err, errlen, "too many points (max %d)", SIM_MAX_WAYPOINTS);
+                return -1;
+            }
+            if (parse_numbers(v, s->way[s->n_way], 2, err, errlen)) return -1;
+            s->n_way++;
+            return 0;
+        }
         if (!strcmp(key, "period")) return num1(v, &s->ref_period, 0.1, 1e6, err, errlen);
         if (!strcmp(key, "phase")) return num1(v, &s->ref_phase, -100.0, 100.0, err, errlen);
         if (!strcmp(key, "center")) {
@@ -228,6 +249,11 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         if (!strcmp(key, "yaw")) {
             if (!strcmp(v, "initial")) {
                 s->ref_yaw = NAN;
+    s->ref_width = 0.12;
+    s->ref_height = 0.06;
+    s->ref_spacing = 0.015;
+    s->ref_speed = 0.03;
+    s->ref_accel = 0.1;
                 return 0;
             }
             return num1(v, &s->ref_yaw, -10.0, 10.0, err, errlen);
@@ -435,6 +461,14 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
     ratio = s->params.Ts / s->plant_dt;
     if (fabs(ratio - floor(ratio + 0.5)) > 1e-9 || ratio < 1.0) {
         msg(err, errlen, "plant_dt (%g s) must divide Ts (%g s)", s->plant_dt, s->params.Ts);
+        return -1;
+    }
+    if (s->ref == SIM_REF_WAYPOINTS && s->n_way < 1) {
+        msg(err, errlen, "reference type waypoints needs at least one 'point = x y'");
+        return -1;
+    }
+    if (s->ref == SIM_REF_RASTER && s->ref_height / s->ref_spacing > SIM_MAX_WAYPOINTS / 2 - 2) {
+        msg(err, errlen, "raster has more than %d lines", SIM_MAX_WAYPOINTS / 2 - 2);
         return -1;
     }
     if (s->duration < s->params.Ts) {

@@ -11,7 +11,14 @@
 #include "sensor_model.h"
 
 typedef enum { SIM_PLANT_ODE = 0, SIM_PLANT_CVODE = 1 } sim_plant_kind;
-typedef enum { SIM_REF_CIRCLE = 0, SIM_REF_FIXED = 1 } sim_ref_kind;
+typedef enum {
+    SIM_REF_CIRCLE = 0,     /**< radius, period, phase, centre */
+    SIM_REF_FIXED = 1,      /**< hold the start point */
+    SIM_REF_RASTER = 2,     /**< boustrophedon over width x height with line spacing */
+    SIM_REF_WAYPOINTS = 3   /**< a polyline of 'point' keys */
+} sim_ref_kind;
+
+#define SIM_MAX_WAYPOINTS 256
 
 typedef struct {
     char name[64];
@@ -32,6 +39,12 @@ typedef struct {
     double ref_center[2];
     int ref_center_set;
     double ref_yaw;             /**< rad about base z; NAN: keep the yaw at q0 */
+    /* polyline paths (raster, waypoints): each segment is run with a trapezoidal speed
+     * profile, from rest to rest, at most ref_speed and ref_accel */
+    double ref_width, ref_height, ref_spacing;  /**< raster patch from the start point, m */
+    double ref_speed, ref_accel;                /**< m/s, m/s^2 */
+    int n_way;
+    double way[SIM_MAX_WAYPOINTS][2];           /**< waypoints, work frame, m */
     /* world */
     sim_scene scene;            /**< in the base frame once loaded */
     sim_sensor_cfg sensor;

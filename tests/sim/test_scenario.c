@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "reference.h"
 #include "scenario.h"
 
 static sim_scenario sc;
@@ -113,12 +114,49 @@ static void test_overrides(void **st)
     assert_true(fabs(sc.scene.target.center[0] - (sc.tcp0[0] + 0.1)) < 1e-12);
 }
 
+/* Waypoints: rest to rest per segment, speed and acceleration bounds, continuous
+ * velocity, the analytic arrival time, and rest at the last point. */
+static void test_waypoint_path(void **st)
+{
+    hpfc_pose tcp0;
+    hpfc_ref ref;
+    double t, vprev[2] = {0, 0}, worst_jump = 0.0, vmax = 0.0;
+    int i;
+    (void)st;
+    assert_int_equal(load_text("[reference]\ntype = waypoints\npoint = 0.05 0\npoint = 0.05 0.005\n"
+                               "speed = 0.02\naccel = 0.1\n"), 0);
+    assert_int_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    memset(&tcp0, 0, sizeof tcp0);
+    for (i = 0; i < 3; ++i) tcp0.R[i][i] = 1.0;
+    for (t = 0.0; t < 6.0; t += 0.001) {
+        sim_reference(&sc, &tcp0, t, &ref);
+        vmax = fmax(vmax, hypot(ref.twist[0], ref.twist[1]));
+        worst_jump = fmax(worst_jump, hypot(ref.twist[0] - vprev[0], ref.twist[1] - vprev[1]));
+        vprev[0] = ref.twist[0];
+        vprev[1] = ref.twist[1];
+    }
+    assert_true(vmax <= 0.02 + 1e-12);
+    assert_true(worst_jump <= 0.1 * 0.001 + 1e-12);   /* |dv| <= a dt: no velocity step */
+    /* first segment: 50 mm at 20 mm/s with 0.1 m/s^2 ramps: 0.2 s + 2.3 s + 0.2 s */
+    sim_reference(&sc, &tcp0, 2.7, &ref);
+    assert_true(fabs(ref.pose.p[0] - (sc.tcp0[0] + 0.05)) < 1e-9);
+    assert_true(hypot(ref.twist[0], ref.twist[1]) < 1e-9);
+    /* second segment, 5 mm: a triangle of 2 sqrt(0.005 / 0.1) s; then rest at the end */
+    sim_reference(&sc, &tcp0, 2.7 + 2.0 * sqrt(0.05) + 0.5, &ref);
+    assert_true(fabs(ref.pose.p[1] - (sc.tcp0[1] + 0.005)) < 1e-9);
+    assert_true(ref.twist[0] == 0.0 && ref.twist[1] == 0.0 && ref.accel[1] == 0.0);
+    /* a waypoints reference needs points */
+    assert_int_equal(load_text("[reference]\ntype = waypoints\n"), 0);
+    assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_shipped),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_overrides),
+        cmocka_unit_test(test_waypoint_path),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

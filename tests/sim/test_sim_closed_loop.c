@@ -162,6 +162,31 @@ static void heavy_tool(sim_plant_kind plant)
 static void test_heavy_tool_ode(void **st) { (void)st; heavy_tool(SIM_PLANT_ODE); }
 static void test_heavy_tool_cvode(void **st) { (void)st; heavy_tool(SIM_PLANT_CVODE); }
 
+/* A raster over a patch (7 lines of 120 mm, 15 mm apart, stopping at every corner):
+ * followed within 1 mm the whole way, so the patch is covered, with the force held. With
+ * the paper's exact phi_in (in_rate_floor = 0) the friction reversing at the first corner
+ * reads as an obstacle and holds the tool there (docs/params.md). */
+static void raster(sim_plant_kind plant)
+{
+    sim_result r, paper;
+    load("sim/scenarios/patch_raster.ini", plant, 40.0);
+    run(&r, NULL);
+    sc.params.in_rate_floor = 0.0;
+    run(&paper, NULL);
+    print_message("%s raster 40 s: ERT %.3f mm (max after 2 s %.3f), max|dFz| %.2f N, max Fxy %.2f N; "
+                  "with the paper's phi_in ERT %.1f mm\n",
+                  pname(plant), r.m.ERT, r.max_err_after_mm, r.max_dFz_after, r.m.max_F_xy, paper.m.ERT);
+    assert_int_equal((int)r.end, (int)SIM_END_OK);
+    assert_int_equal(r.contact_losses, 0);
+    assert_true(r.m.ERT <= 1.0);
+    assert_true(r.max_err_after_mm <= 1.0);
+    assert_true(r.max_dFz_after <= FZ_BAND);
+    assert_true(paper.m.ERT > 10.0);
+}
+
+static void test_raster_ode(void **st) { (void)st; raster(SIM_PLANT_ODE); }
+static void test_raster_cvode(void **st) { (void)st; raster(SIM_PLANT_CVODE); }
+
 static void softened(sim_plant_kind plant)
 {
     sim_result hard, soft;
@@ -225,6 +250,8 @@ int main(void)
         cmocka_unit_test(test_e2_cvode),
         cmocka_unit_test(test_e3_ode),
         cmocka_unit_test(test_e3_cvode),
+        cmocka_unit_test(test_raster_ode),
+        cmocka_unit_test(test_raster_cvode),
         cmocka_unit_test(test_heavy_tool_ode),
         cmocka_unit_test(test_heavy_tool_cvode),
         cmocka_unit_test(test_softened_ode),

@@ -75,6 +75,8 @@ static void test_each_bad_field(void **st)
     BAD(q.st_int_max = -1.0, "st_int_max");
     BAD(q.Fxy_eps = 0.0, "Fxy_eps");
     BAD(q.Fxy_eps = 30.0, "Fxy_eps");
+    BAD(q.in_rate_floor = -1.0, "in_rate_floor");
+    BAD(q.in_rate_floor = 20.0, "in_rate_floor");
     BAD(q.track_mask = 64u, "track_mask");
     BAD(q.K_Tv = 0.0, "K_Tv");
     BAD(q.K_Tp = -1.0, "K_Tp");
