@@ -60,7 +60,7 @@ SIMA_EXTRA := $(PFILE_OBJ)
 
 # Host tools that need only the library; hpfc-sim also needs the simulator packages.
 TOOLS_CORE := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
-TOOLS := $(TOOLS_CORE) $(BUILD)/hpfc-sim $(BUILD)/hpfc-plant $(BUILD)/hpfc-run $(BUILD)/hpfc-ident
+TOOLS := $(TOOLS_CORE) $(BUILD)/hpfc-sim $(BUILD)/hpfc-plant $(BUILD)/hpfc-run $(BUILD)/hpfc-ident $(BUILD)/hpfc-tune
 
 .PHONY: all lib port-lib test demo compare rt-bench toy-demo install clean help deps deps-sim deps-test check-static tools
 # Support objects are shared by every test binary: keep them between links.

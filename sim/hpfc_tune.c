@@ -1,0 +1,256 @@
+/* hpfc-tune: from a log of a run (hpfc-sim's CSV), estimates the drift term Lf of eq. 23
+ * for each level-1 constraint - phi's rate minus the part the command produced - and
+ * prints the smallest switching gain u_plus that the reaching condition asks for.
+ * The commanded part needs the real gain of the command on phi, which the controller's
+ * stiffness scalings (Ks) only approximate: it is fitted from the log by least squares,
+ * dphi/dt over period k+1 = G (A_1 qdd)_k + H (A_1 qd)_k + rest, with A_1's rows from the
+ * logged joints; the velocity term keeps the closed loop's correlation out of G. The
+ * drift is everything but the commanded part: Lf = dphi/dt - G (A_1 qdd). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "csv.h"
+#include "hpfc/hpfc.h"
+#include "params_file.h"
+
+#define NC 4 /* z, a, b, inequality */
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: hpfc-tune [--params FILE] [--set KEY=VAL]... [--margin X] LOG.csv\n"
+               "  LOG.csv     an hpfc-sim --log file (columns t q0..q6 qdd0..qdd6 phi_* fF* in_active)\n"
+               "  --params    the controller parameters of that run (default: hpfc_params_default)\n"
+               "  --margin X  safety factor on the bound (1.5)\n"
+               "Prints one JSON object: per constraint the fitted gain G (for the normal force,\n"
+               "the contact stiffness in N/m), the drift's p99 and max, and the switching gain\n"
+               "that constraint needs to dominate its drift, p99|Lf| Ks / (G W); u_plus_min =\n"
+               "margin * the largest of them, beside the run's u_plus. eq23_literal is eq. 23\n"
+               "as written (sum over the equalities / min W_eq, which mixes N and N mm).\n");
+}
+
+static int col(char **cells, int n, const char *name)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        if (!strcmp(cells[i], name)) return i;
+    return -1;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int main(int argc, char **argv)
+{
+    static csv_reader rd;
+    hpfc_params p;
+    hpfc_chain chain;
+    char err[300];
+    const char *path = NULL;
+    double margin = 1.5;
+    int i, k;
+    int c_t, c_q[7], c_qd[7], c_qdd[7], c_phi[NC], c_act, c_F[6];
+    /* samples: x = (A_1 qdd)_i, y = dphi_i/dt, used when the row acts */
+    double *xs[NC], *vs[NC], *ys[NC];
+    size_t cap = 1 << 16, cnt[NC] = {0, 0, 0, 0};
+    double prev_phi[NC] = {0}, prev_t = 0.0, prev_x[NC] = {0}, prev_v[NC] = {0};
+    int have_prev = 0, prev_act = 0;
+    FILE *fp;
+
+    hpfc_params_default(&p);
+    for (i = 1; i < argc; ++i) {
+        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--params") && i + 1 < argc) {
+            if (hpfc_params_file_load(argv[++i], &p, 7, err, sizeof err)) {
+                fprintf(stderr, "hpfc-tune: %s\n", err);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--set") && i + 1 < argc) {
+            if (hpfc_params_set_assignment(&p, 7, argv[++i], err, sizeof err)) {
+                fprintf(stderr, "hpfc-tune: %s\n", err);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--margin") && i + 1 < argc) {
+            char *e;
+            margin = strtod(argv[++i], &e);
+            if (*e || !(margin >= 1.0 && margin <= 100.0)) {
+                fprintf(stderr, "hpfc-tune: --margin wants a number in [1, 100]\n");
+                return 2;
+            }
+        } else if (argv[i][0] == '-' || path) {
+            fprintf(stderr, "hpfc-tune: unexpected '%s'\n", argv[i]);
+            usage(stderr);
+            return 2;
+        } else {
+            path = argv[i];
+        }
+    }
+    if (!path) {
+        usage(stderr);
+        return 2;
+    }
+    if (hpfc_params_file_check(&p, 7, err, sizeof err)) {
+        fprintf(stderr, "hpfc-tune: %s\n", err);
+        return 2;
+    }
+    if (hpfc_robot_sawyer(&chain) != HPFC_OK) return 3;
+    fp = fopen(path, "r");
+    if (!fp) {
+        perror(path);
+        return 2;
+    }
+    csv_reader_init(&rd, fp);
+    if (csv_next(&rd) != CSV_OK) {
+        fprintf(stderr, "hpfc-tune: %s: no header\n", path);
+        fclose(fp);
+        return 2;
+    }
+    {
+        static const char *const phin[NC] = {"phi_z", "phi_a", "phi_b", "phi_in"};
+        static const char *const fn[6] = {"fFx", "fFy", "fFz", "fTa", "fTb", "fTc"};
+        char name[16];
+        c_t = col(rd.cell, rd.n, "t");
+        c_act = col(rd.cell, rd.n, "in_active");
+        for (i = 0; i < 7; ++i) {
+            snprintf(name, sizeof name, "q%d", i);
+            c_q[i] = col(rd.cell, rd.n, name);
+            snprintf(name, sizeof name, "qd%d", i);
+            c_qd[i] = col(rd.cell, rd.n, name);
+            snprintf(name, sizeof name, "qdd%d", i);
+            c_qdd[i] = col(rd.cell, rd.n, name);
+            if (c_q[i] < 0 || c_qd[i] < 0 || c_qdd[i] < 0) c_t = -1;
+        }
+        for (i = 0; i < NC; ++i)
+            if ((c_phi[i] = col(rd.cell, rd.n, phin[i])) < 0) c_t = -1;
+        for (i = 0; i < 6; ++i)
+            if ((c_F[i] = col(rd.cell, rd.n, fn[i])) < 0) c_t = -1;
+        if (c_t < 0 || c_act < 0) {
+            fprintf(stderr, "hpfc-tune: %s: not an hpfc-sim log (t, q*, qdd*, phi_*, fF*, in_active)\n", path);
+            fclose(fp);
+            return 2;
+        }
+    }
+    for (i = 0; i < NC; ++i) {
+        xs[i] = malloc(cap * sizeof *xs[i]);
+        vs[i] = malloc(cap * sizeof *vs[i]);
+        ys[i] = malloc(cap * sizeof *ys[i]);
+        if (!xs[i] || !vs[i] || !ys[i]) return 3;
+    }
+    for (;;) {
+        double t, q[7], qd[7], qdd[7], phi[NC], F[6], act, row[NC][7];
+        hpfc_kin kin;
+        csv_result cr = csv_next(&rd);
+        if (cr == CSV_EOF) break;
+        if (cr != CSV_OK) {
+            fprintf(stderr, "hpfc-tune: %s:%ld: %s\n", path, rd.line, csv_result_str(cr));
+            return 2;
+        }
+#define NUM(c, dst)                                                                        \
+    do {                                                                                   \
+        if ((c) >= rd.n || csv_parse_double(rd.cell[c], &(dst)) != CSV_NUM_OK) {           \
+            fprintf(stderr, "hpfc-tune: %s:%ld: bad number in column %d\n", path, rd.line, (c) + 1); \
+            return 2;                                                                      \
+        }                                                                                  \
+    } while (0)
+        NUM(c_t, t);
+        NUM(c_act, act);
+        for (i = 0; i < 7; ++i) {
+            NUM(c_q[i], q[i]);
+            NUM(c_qd[i], qd[i]);
+            NUM(c_qdd[i], qdd[i]);
+        }
+        for (i = 0; i < NC; ++i) NUM(c_phi[i], phi[i]);
+        for (i = 0; i < 6; ++i) NUM(c_F[i], F[i]);
+        if (hpfc_kin_eval(&chain, q, &kin) != HPFC_OK) continue;
+        /* A_1's rows as hpfc_step forms them (ALGORITHM.md 3.3) */
+        for (k = 0; k < 7; ++k) {
+            double fxy = hypot(F[0], F[1]);
+            row[0][k] = p.K_eq[0] * kin.Jn[2][k];
+            row[1][k] = p.K_eq[1] * kin.Jn[3][k];
+            row[2][k] = p.K_eq[2] * kin.Jn[4][k];
+            row[3][k] = fxy > p.Fxy_eps ? p.K_in * (F[0] / fxy * kin.Jn[0][k] + F[1] / fxy * kin.Jn[1][k]) : 0.0;
+        }
+        /* the command of the previous period against the change of phi it produced */
+        if (have_prev && t > prev_t) {
+            for (i = 0; i < NC; ++i) {
+                if (i == 3 && !prev_act) continue; /* the inequality acts only when active */
+                if (cnt[i] == cap) continue;
+                xs[i][cnt[i]] = prev_x[i];
+                vs[i][cnt[i]] = prev_v[i];
+                ys[i][cnt[i]] = (phi[i] - prev_phi[i]) / (t - prev_t);
+                cnt[i]++;
+            }
+        }
+        for (i = 0; i < NC; ++i) {
+            double x = 0.0, v = 0.0;
+            for (k = 0; k < 7; ++k) {
+                x += row[i][k] * qdd[k];
+                v += row[i][k] * qd[k];
+            }
+            prev_x[i] = x;
+            prev_v[i] = v;
+            prev_phi[i] = phi[i];
+        }
+        prev_act = act > 0.5;
+        prev_t = t;
+        have_prev = 1;
+    }
+    fclose(fp);
+    {
+        static const char *const names[NC] = {"z", "a", "b", "in"};
+        const double ks[NC] = {p.Ks_eq[0], p.Ks_eq[1], p.Ks_eq[2], p.Ks_xy};
+        const double W[NC] = {p.W_eq[0], p.W_eq[1], p.W_eq[2], p.W_in};
+        double G[NC], p99[NC], mx[NC], wmin = fmin(p.W_eq[0], fmin(p.W_eq[1], p.W_eq[2]));
+        double need = 0.0, literal = 0.0;
+        printf("{\"log\":\"%s\",\"u_plus\":%.6g,\"margin\":%.3g,\"constraints\":{", path, p.u_plus, margin);
+        for (i = 0; i < NC; ++i) {
+            /* 2x2 least squares for [G H] */
+            double sxx = 0.0, sxv = 0.0, svv = 0.0, sxy = 0.0, svy = 0.0, det, *lf;
+            size_t j, n = cnt[i];
+            for (j = 0; j < n; ++j) {
+                sxx += xs[i][j] * xs[i][j];
+                sxv += xs[i][j] * vs[i][j];
+                svv += vs[i][j] * vs[i][j];
+                sxy += xs[i][j] * ys[i][j];
+                svy += vs[i][j] * ys[i][j];
+            }
+            det = sxx * svv - sxv * sxv;
+            G[i] = det > 1e-12 * (sxx * svv + 1e-300) ? (sxy * svv - svy * sxv) / det
+                                                     : (sxx > 0.0 ? sxy / sxx : 0.0);
+            lf = malloc((n ? n : 1) * sizeof *lf);
+            if (!lf) return 3;
+            for (j = 0; j < n; ++j) {
+                double d = ys[i][j] - G[i] * xs[i][j];
+                lf[j] = i == 3 ? fmax(d, 0.0) : fabs(d); /* an inequality only needs the push */
+            }
+            qsort(lf, n, sizeof *lf, cmp_d);
+            p99[i] = n ? lf[(size_t)(0.99 * (double)(n - 1))] : 0.0;
+            mx[i] = n ? lf[n - 1] : 0.0;
+            free(lf);
+            /* reaching: |Lf| < G (W / Ks) u_plus, per constraint, in phi's units */
+            {
+                double needed = G[i] > 0.0 ? p99[i] * ks[i] / (G[i] * W[i]) : 0.0;
+                if (needed > need) need = needed;
+                if (G[i] > 0.0) literal += p99[i] * ks[i] / G[i] / (i == 3 ? p.W_in : wmin);
+                printf("%s\"%s\":{\"samples\":%zu,\"gain_G\":%.6g,\"drift_p99\":%.6g,"
+                       "\"drift_max\":%.6g,\"u_plus_needed\":%.6g}",
+                       i ? "," : "", names[i], n, G[i], p99[i], mx[i], needed);
+            }
+        }
+        printf("},\"u_plus_min\":%.6g,\"eq23_literal\":%.6g,\"verdict\":\"%s\"}\n", margin * need,
+               margin * literal,
+               margin * need <= p.u_plus ? "u_plus suffices" : "u_plus below the reaching bound");
+    }
+    for (i = 0; i < NC; ++i) {
+        free(xs[i]);
+        free(vs[i]);
+        free(ys[i]);
+    }
+    return 0;
+}
