@@ -212,13 +212,14 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
     if (!L->stopping && L->have_joints && L->have_wrench) {
         double w[6];
         for (i = 0; i < 6; ++i) w[i] = L->wrench.w[i];
-        if (c->payload) {
-            static const double g_base[3] = {0.0, 0.0, -9.81};
-            double g_s[3];
-            if (hpfc_payload_gravity_in_sensor(&L->ctrl->chain, L->joints.q, g_base, g_s) == HPFC_OK)
-                (void)hpfc_payload_compensate(c->payload, g_s, L->wrench.w, w);
-        }
-        if (t < c->bias_time_s) {
+        hpfc_status pst = c->payload ? hpfc_payload_compensate_at(c->payload, &L->ctrl->chain,
+                                                                 L->joints.q, L->wrench.w, w)
+                                     : HPFC_OK;
+        if (pst != HPFC_OK) {
+            /* a payload model that cannot be applied must not feed a zero wrench */
+            L->stats.ctrl_status = pst;
+            begin_stop(L, HPFC_RT_CONTROLLER_FAULT, t);
+        } else if (t < c->bias_time_s) {
             static const double zero[HPFC_MAX_DOF];
             /* the mean of the samples at rest is the software bias (RDT's 0x0042) */
             L->bias_count++;

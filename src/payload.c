@@ -64,6 +64,22 @@ hpfc_status hpfc_payload_gravity_in_sensor(const hpfc_chain *c, const double *q,
     return HPFC_OK;
 }
 
+hpfc_status hpfc_payload_compensate_at(const hpfc_payload *p, const hpfc_chain *c,
+                                       const double *q, const double raw[6], double out[6])
+{
+    static const double g_base[3] = {0.0, 0.0, -HPFC_GRAVITY};
+    double g_s[3];
+    hpfc_status st;
+    int i;
+    if (!out) return HPFC_E_NULL;
+    st = hpfc_payload_gravity_in_sensor(c, q, g_base, g_s);
+    if (st != HPFC_OK) {
+        for (i = 0; i < 6; ++i) out[i] = 0.0;
+        return st;
+    }
+    return hpfc_payload_compensate(p, g_s, raw, out);
+}
+
 void hpfc_payload_ident_init(hpfc_payload_ident *id)
 {
     if (id) memset(id, 0, sizeof *id);

@@ -34,6 +34,15 @@ hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
 hpfc_status hpfc_payload_gravity_in_sensor(const hpfc_chain *c, const double *q,
                                            const double g_base[3], double g_s[3]);
 
+/** Standard gravity along -z of the base, m/s^2 (the default of the helpers below). */
+#define HPFC_GRAVITY 9.81
+
+/** Compensation at joint positions q: gravity [0 0 -HPFC_GRAVITY] in the base frame taken
+ *  into the sensor frame of chain, then hpfc_payload_compensate. out may alias raw; on any
+ *  error out is zeroed and the status says why. */
+hpfc_status hpfc_payload_compensate_at(const hpfc_payload *p, const hpfc_chain *c,
+                                       const double *q, const double raw[6], double out[6]);
+
 /** Least-squares identification from static poses. The model of one reading is linear
  *  in the unknowns: F = b_F + m g_s (unknowns b_F, m) and T = b_T + (m c) x g_s
  *  (unknowns b_T, m c). The normal equations are accumulated pose by pose, so any

@@ -51,15 +51,13 @@ static void put6(FILE *f, const double *x)
 
 /* The reading the controller's mapping receives: with payload compensation, the model's
  * weight at the current orientation removed (the software bias then sees no tool). */
-static void compensated(const sim_scenario *sc, const hpfc_chain *chain, const double *q,
-                        const double raw[6], double out[6])
+static hpfc_status compensated(const sim_scenario *sc, const hpfc_chain *chain, const double *q,
+                               const double raw[6], double out[6])
 {
-    static const double g_base[3] = {0.0, 0.0, -9.81};
-    double g_s[3];
     int i;
-    if (!sc->payload_comp || hpfc_payload_gravity_in_sensor(chain, q, g_base, g_s) != HPFC_OK ||
-        hpfc_payload_compensate(&sc->payload, g_s, raw, out) != HPFC_OK)
-        for (i = 0; i < 6; ++i) out[i] = raw[i];
+    if (sc->payload_comp) return hpfc_payload_compensate_at(&sc->payload, chain, q, raw, out);
+    for (i = 0; i < 6; ++i) out[i] = raw[i];
+    return HPFC_OK;
 }
 
 int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char *err,
@@ -117,7 +115,7 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
             if (plant.step(&plant, qd_cmd, sc->plant_dt) || plant.read(&plant, &ps)) break;
             double c6[6];
             sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
-            compensated(sc, &chain, ps.q, reading, c6);
+            (void)compensated(sc, &chain, ps.q, reading, c6); /* checked again below */
             for (i = 0; i < 6; ++i) acc[i] += c6[i];
         }
         if (nb > 0)
@@ -145,8 +143,8 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
         }
         {
             double c6[6];
-            compensated(sc, &chain, ps.q, reading, c6);
-            st = hpfc_wrench_to_tcp(&mount, c6, in.wrench);
+            st = compensated(sc, &chain, ps.q, reading, c6);
+            if (st == HPFC_OK) st = hpfc_wrench_to_tcp(&mount, c6, in.wrench);
         }
         sim_reference(sc, &tcp0, t, &in.ref);
         in.dt = p->Ts;

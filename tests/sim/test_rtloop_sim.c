@@ -233,22 +233,18 @@ static void test_heavy_tool_payload(void **st)
 {
     static const hpfc_payload tool = {1.0, {0.0, 0.0, 0.005}, {0, 0, 0, 0, 0, 0}};
     hpfc_fault_cfg fc;
-    run_out with, without;
-    char err[300];
+    run_out with;
     (void)st;
     memset(&fc, 0, sizeof fc);
     run_tool_mass = "plant.tool_mass=1.0";
     run_scenario = "sim/scenarios/e3_fast_target.ini";
-    run_payload = NULL;
-    run(&fc, 16.0, 0, &without);
     run_payload = &tool;
     run(&fc, 16.0, 0, &with);
     run_payload = NULL;
     run_tool_mass = NULL;
     run_scenario = "sim/scenarios/e1_circle_obstacle.ini";
-    (void)err;
-    print_message("1 kg tool through the loop: max|dFz| %.2f N with the payload model, %.2f N without\n",
-                  with.max_dfz_after, without.max_dfz_after);
+    print_message("1 kg tool through the loop: max|dFz| %.2f N with the payload model\n",
+                  with.max_dfz_after);
     assert_int_equal((int)with.reason, (int)HPFC_RT_DONE);
     assert_true(with.max_dfz_after <= 3.0);
 }

@@ -11,6 +11,7 @@
 
 #include "hpfc/payload.h"
 #include "hpfc/pose.h"
+#include "hpfc/robots.h"
 #include "rng.h"
 
 static const hpfc_payload truth = {1.0, {0.004, -0.003, 0.045}, {0.8, -1.1, 2.5, 0.02, -0.015, 0.004}};
@@ -102,11 +103,34 @@ static void test_ill_posed_and_bad_input(void **st)
     assert_int_equal(hpfc_payload_compensate(NULL, g, raw, raw), HPFC_E_NULL);
 }
 
+/* compensate_at = gravity from the chain's kinematics + compensate, exactly */
+static void test_compensate_at(void **st)
+{
+    static const double q[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
+    static const double g_base[3] = {0.0, 0.0, -HPFC_GRAVITY};
+    hpfc_chain c;
+    double g_s[3], raw[6] = {1, 2, 3, 0.1, 0.2, 0.3}, a[6], b[6], badq[7];
+    int i;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&c), HPFC_OK);
+    assert_int_equal(hpfc_payload_gravity_in_sensor(&c, q, g_base, g_s), HPFC_OK);
+    assert_int_equal(hpfc_payload_compensate(&truth, g_s, raw, a), HPFC_OK);
+    assert_int_equal(hpfc_payload_compensate_at(&truth, &c, q, raw, b), HPFC_OK);
+    for (i = 0; i < 6; ++i) assert_true(a[i] == b[i]);
+    /* at q0 the flange points down: gravity is +z of the sensor */
+    assert_true(g_s[2] > 9.8);
+    for (i = 0; i < 7; ++i) badq[i] = q[i];
+    badq[2] = NAN;
+    assert_int_equal(hpfc_payload_compensate_at(&truth, &c, badq, raw, b), HPFC_E_NONFINITE);
+    for (i = 0; i < 6; ++i) assert_true(b[i] == 0.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_identify_and_compensate),
         cmocka_unit_test(test_ill_posed_and_bad_input),
+        cmocka_unit_test(test_compensate_at),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
