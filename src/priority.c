@@ -150,15 +150,15 @@ hpfc_status hpfc_nullspace_matrix(const hpfc_nullspace *ns, hpfc_mat *N)
  * When wide, the rows are pivoted (the largest remaining norm first, with r permuted
  * alike: P X = [L 0] H', t = P r): the triangle is then graded and the Jacobi sweeps
  * on L' need fewer rotations. */
-static void lq(double X[][NL], int p, int wide, double (*K)[2 * KW], double *beta,
-               double *r)
+static inline void lq_w(double X[][NL], int p, int wide, double (*K)[2 * KW],
+                        double *beta, double *r, const int w)
 {
     double rn[NL]; /* remaining squared norms of the rows, for the pivot choice */
     int i, j, l;
     for (i = 0; i < p; ++i) {
         PR_UNROLL
         for (j = 0; j < KW; ++j) K[i][j] = 0.0;
-        rn[i] = wide ? dot_w(X[i], X[i], NL) : 0.0;
+        rn[i] = wide ? dot_w(X[i], X[i], w) : 0.0;
     }
     for (i = 0; i < p; ++i) {
         double v[NL], d = 0.0, s2;
@@ -169,7 +169,7 @@ static void lq(double X[][NL], int p, int wide, double (*K)[2 * KW], double *bet
             if (best != i) {
                 double x;
                 PR_UNROLL
-                for (l = 0; l < NL; ++l) {
+                for (l = 0; l < w; ++l) {
                     x = X[i][l];
                     X[i][l] = X[best][l];
                     X[best][l] = x;
@@ -186,8 +186,8 @@ static void lq(double X[][NL], int p, int wide, double (*K)[2 * KW], double *bet
             }
         }
         PR_UNROLL
-        for (l = 0; l < NL; ++l) v[l] = X[i][l];
-        s2 = dot_w(v, v, NL); /* exactly, not the downdated pivot norm */
+        for (l = 0; l < w; ++l) v[l] = X[i][l];
+        s2 = dot_w(v, v, w); /* exactly, not the downdated pivot norm */
         beta[i] = 0.0;
         if (s2 > PR_ZERO2) {
             const double sigma = sqrt(s2), x0 = v[i];
@@ -199,10 +199,10 @@ static void lq(double X[][NL], int p, int wide, double (*K)[2 * KW], double *bet
                 double *xj = X[j];
                 double g = 0.0;
                 PR_UNROLL
-                for (l = 0; l < NL; ++l) g += v[l] * xj[l];
+                for (l = 0; l < w; ++l) g += v[l] * xj[l];
                 g *= beta[i];
                 PR_UNROLL
-                for (l = 0; l < NL; ++l) xj[l] -= g * v[l];
+                for (l = 0; l < w; ++l) xj[l] -= g * v[l];
             }
         }
         K[i][i] = d;
@@ -214,6 +214,15 @@ static void lq(double X[][NL], int p, int wide, double (*K)[2 * KW], double *bet
             rn[j] -= x * x; /* downdated: only chooses the next pivot */
         }
     }
+}
+
+/* lq at a compile-time width: X's rows have w = f (wide) or m (tall) used entries, so a
+ * level with four or fewer of them (level 2 under a 3-row level 1) skips the zero tail. */
+static void lq(double X[][NL], int p, int wide, double (*K)[2 * KW], double *beta,
+               double *r, int w)
+{
+    if (w <= 4) lq_w(X, p, wide, K, beta, r, 4);
+    else lq_w(X, p, wide, K, beta, r, NL);
 }
 
 /* Sorts the p rows of K (w + cw entries) by decreasing squared norm nrm[] (first w
@@ -247,6 +256,12 @@ static inline int pair_step(double (*K)[2 * KW], double *nrm, int a, int b, doub
     PR_UNROLL
     for (l = 0; l < w; ++l) g += wi[l] * wj[l];
     if (g * g <= PR_TOL2 * na * nb) return 0;
+    /* Values only (no accumulator): the rotation would move the two squared norms by
+     * sqrt(d^2/4 + g^2) - |d|/2 <= g^2 / |d|, d = nb - na. Below DBL_EPSILON of the
+     * smaller one the norms already are the singular values to the last bits (the
+     * remaining pairs add at most p - 1 such terms), and the solve needs no orthogonal
+     * rows: it used T itself. It saves most of the last, confirming sweep. */
+    if (cw == 0 && g * g <= DBL_EPSILON * fabs(nb - na) * (na < nb ? na : nb)) return 0;
     /* Rutishauser's angle, the smaller root t of tan(theta), |theta| <= pi/4:
      * t = sign(z) / (|z| + sqrt(1 + z^2)), z = d / 2g, d = nb - na. */
     d = nb - na;
@@ -375,48 +390,65 @@ static int svd_of_rows(double (*K)[2 * KW], int p, double zero2, int acc, double
     }
 }
 
-/* z <- G z = H_0 .. H_{p-1} z, z held in a local array (registers) across the
- * reflections */
-static void apply_g(double *z, const double X[][NL], const double *beta, int p)
+/* z <- G z = H_0 .. H_{p-1} z over the first w entries (the rest of z is zero and
+ * stays so), z held in a local array (registers) across the reflections */
+static inline void apply_g_w(double *z, const double X[][NL], const double *beta, int p,
+                             const int w)
 {
     double y[NL];
     int i, l;
     PR_UNROLL
-    for (l = 0; l < NL; ++l) y[l] = z[l];
+    for (l = 0; l < w; ++l) y[l] = z[l];
     for (i = p - 1; i >= 0; --i) {
         const double *v = X[i];
         double g = 0.0;
         PR_UNROLL
-        for (l = 0; l < NL; ++l) g += v[l] * y[l];
+        for (l = 0; l < w; ++l) g += v[l] * y[l];
         g *= beta[i];
         PR_UNROLL
-        for (l = 0; l < NL; ++l) y[l] -= g * v[l];
+        for (l = 0; l < w; ++l) y[l] -= g * v[l];
     }
     PR_UNROLL
-    for (l = 0; l < NL; ++l) z[l] = y[l];
+    for (l = 0; l < w; ++l) z[l] = y[l];
 }
 
-/* z <- G e_q: the first reflection of a unit vector needs no dot product,
- * e_q - beta v_q v */
-static void apply_g_unit(double *z, int q, const double X[][NL], const double *beta, int p)
+/* z <- G e_q (zero beyond w): the first reflection of a unit vector needs no dot
+ * product, e_q - beta v_q v */
+static inline void apply_g_unit_w(double *z, int q, const double X[][NL], const double *beta,
+                                  int p, const int w)
 {
     double y[NL];
     int i, l;
     const double *v = X[p - 1];
     const double g = beta[p - 1] * v[q];
     PR_UNROLL
-    for (l = 0; l < NL; ++l) y[l] = (l == q ? 1.0 : 0.0) - g * v[l];
+    for (l = 0; l < w; ++l) y[l] = (l == q ? 1.0 : 0.0) - g * v[l];
     for (i = p - 2; i >= 0; --i) {
         double h = 0.0;
         v = X[i];
         PR_UNROLL
-        for (l = 0; l < NL; ++l) h += v[l] * y[l];
+        for (l = 0; l < w; ++l) h += v[l] * y[l];
         h *= beta[i];
         PR_UNROLL
-        for (l = 0; l < NL; ++l) y[l] -= h * v[l];
+        for (l = 0; l < w; ++l) y[l] -= h * v[l];
     }
     PR_UNROLL
-    for (l = 0; l < NL; ++l) z[l] = y[l];
+    for (l = 0; l < NL; ++l) z[l] = l < w ? y[l] : 0.0;
+}
+
+/* G applied to loc[0] and, for the free directions, to e_p .. e_{p+nf-1}, at the
+ * level's width f (a constant for the usual sizes, so the loops unroll) */
+static void apply_g_all(double (*loc)[NL], int nf, const double X[][NL], const double *beta,
+                        int p, int f)
+{
+    int j;
+    if (f <= 4) {
+        apply_g_w(loc[0], X, beta, p, 4);
+        for (j = 0; j < nf; ++j) apply_g_unit_w(loc[1 + j], p + j, X, beta, p, 4);
+    } else {
+        apply_g_w(loc[0], X, beta, p, NL);
+        for (j = 0; j < nf; ++j) apply_g_unit_w(loc[1 + j], p + j, X, beta, p, NL);
+    }
 }
 
 /* 1 when every used entry of A is finite */
@@ -530,7 +562,7 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
             fc += dot_w(X[i], X[i], NL);
         }
     }
-    lq(X, p, wide, K, beta, r);
+    lq(X, p, wide, K, beta, r, wide ? f : m);
 
     /* t = r (wide) or the first p entries of P' r (tall), kept in r */
     if (!wide) {
@@ -584,8 +616,7 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
     if (kept == 0) return HPFC_OK;
     nf = f - kept;
     if (kept == p && wide) {
-        apply_g(loc[0], (const double(*)[NL])X, beta, p);
-        for (j = 0; j < nf; ++j) apply_g_unit(loc[1 + j], p + j, (const double(*)[NL])X, beta, p);
+        apply_g_all(loc, nf, (const double(*)[NL])X, beta, p, f);
     }
     if (kept < p) {
         /* Rank-deficient: again with the accumulator. pinv(T) t = sum over kept i of
@@ -616,7 +647,7 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
                 loc[1 + j][q] = 1.0;
         }
         if (wide)
-            for (j = 0; j <= nf; ++j) apply_g(loc[j], (const double(*)[NL])X, beta, p);
+            for (j = 0; j <= nf; ++j) apply_g_w(loc[j], (const double(*)[NL])X, beta, p, NL);
     }
 
     /* to the joint space: dq = Z' loc[0], Z_new = rows Z' loc[1 + j] */

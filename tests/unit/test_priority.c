@@ -159,6 +159,46 @@ static void test_more_rows_than_freedom(void **st)
     assert_true(worst_N < 1e-10);
 }
 
+/* The singular values a level reports (the value-only sweeps stop once a rotation
+ * could no longer change them) against svd.c's full SVD of the explicit M = A N, at
+ * graded conditionings up to 1e6. The oracle's own round-off (the explicit N product)
+ * dominates: 1.6e-13 s_0 at worst, the same with sweeps run to full orthogonality. */
+static void test_reported_singular_values(void **st)
+{
+    rng_state r;
+    hpfc_pinv_tol tol = {1e-12, 1e-300};
+    double worst = 0.0;
+    int trial;
+    (void)st;
+    rng_seed(&r, 13);
+    for (trial = 0; trial < 3000; ++trial) {
+        const int n = rng_int(&r, 3, HPFC_MAX_DOF);
+        const int m1 = rng_int(&r, 1, n - 1), m2 = rng_int(&r, 1, n);
+        hpfc_nullspace ns;
+        hpfc_mat A1, A2, N, M;
+        hpfc_svd sv, ref;
+        double b[HPFC_MAT_MAX], qdd[HPFC_MAX_DOF] = {0};
+        int i, j, kept;
+        random_task(&r, m1, n, m1, &A1, b);
+        random_task(&r, m2, n, m2, &A2, b);
+        /* grade the rows of the second level over up to six decades */
+        for (i = 0; i < m2; ++i) {
+            const double g = pow(10.0, -6.0 * rng_uniform(&r));
+            for (j = 0; j < n; ++j) A2.a[i][j] *= g;
+        }
+        assert_int_equal(hpfc_nullspace_init(&ns, n), HPFC_OK);
+        assert_int_equal(hpfc_task_add(&ns, &A1, b, &tol, qdd, &M, &sv, &kept), HPFC_OK);
+        assert_int_equal(hpfc_nullspace_matrix(&ns, &N), HPFC_OK);
+        assert_int_equal(hpfc_task_add(&ns, &A2, b, &tol, qdd, &M, &sv, &kept), HPFC_OK);
+        assert_int_equal(hpfc_mat_mul(&A2, &N, &M), HPFC_OK);
+        assert_int_equal(hpfc_svd_compute(&M, &ref), HPFC_OK);
+        for (i = 0; i < sv.k; ++i)
+            worst = fmax(worst, fabs(sv.s[i] - ref.s[i]) / ref.s[0]);
+    }
+    print_message("3000 graded levels: worst |s - s_ref| / s_0 = %.2e\n", worst);
+    assert_true(worst < 5e-13);
+}
+
 static void test_projection_and_errors(void **st)
 {
     hpfc_nullspace ns;
@@ -199,6 +239,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_against_explicit_recursion),
         cmocka_unit_test(test_more_rows_than_freedom),
+        cmocka_unit_test(test_reported_singular_values),
         cmocka_unit_test(test_projection_and_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
