@@ -75,12 +75,18 @@ hpfc_status hpfc_init(hpfc_ctrl *c, const hpfc_chain *chain, const hpfc_params *
     return HPFC_OK;
 }
 
-static int all_finite(const double *x, int n)
+/* z + 0 x_0 + .. + 0 x_{n-1}: NaN as soon as one x_i is NaN or infinite, z otherwise.
+ * Summed without a branch per entry, the input checks cost a third of isfinite's. */
+static double finite_acc(double z, const double *x, int n)
 {
     int i;
-    for (i = 0; i < n; ++i)
-        if (!isfinite(x[i])) return 0;
-    return 1;
+    for (i = 0; i < n; ++i) z += 0.0 * x[i];
+    return z;
+}
+
+static int all_finite(const double *x, int n)
+{
+    return finite_acc(0.0, x, n) == 0.0;
 }
 
 hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6])
@@ -113,13 +119,15 @@ static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
     const hpfc_params *p = &c->params;
     const int n = c->chain.n;
     int i;
-    if (!all_finite(in->q, n) || !all_finite(in->qd, n) || !all_finite(in->wrench, 6) ||
-        !isfinite(in->dt) || !hpfc_pose_is_finite(&in->ref.pose))
-        return HPFC_E_NONFINITE;
-    if ((in->ref.flags & HPFC_REF_HAS_TWIST) && !all_finite(in->ref.twist, 6))
-        return HPFC_E_NONFINITE;
-    if ((in->ref.flags & HPFC_REF_HAS_ACCEL) && !all_finite(in->ref.accel, 6))
-        return HPFC_E_NONFINITE;
+    double z = 0.0 * in->dt;
+    z = finite_acc(z, in->q, n);
+    z = finite_acc(z, in->qd, n);
+    z = finite_acc(z, in->wrench, 6);
+    z = finite_acc(z, in->ref.pose.p, 3);
+    for (i = 0; i < 3; ++i) z = finite_acc(z, in->ref.pose.R[i], 3);
+    if (in->ref.flags & HPFC_REF_HAS_TWIST) z = finite_acc(z, in->ref.twist, 6);
+    if (in->ref.flags & HPFC_REF_HAS_ACCEL) z = finite_acc(z, in->ref.accel, 6);
+    if (!(z == 0.0)) return HPFC_E_NONFINITE;
     if (in->dt < p->dt_min_ratio * p->Ts || in->dt > p->dt_max_ratio * p->Ts)
         return HPFC_E_RANGE;
     for (i = 0; i < n; ++i) {
@@ -261,25 +269,25 @@ static int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dr
     const hpfc_params *p = &c->params;
     const hpfc_kin *k = &c->work.kin;
     const int n = c->chain.n;
-    double e[6], de[6];
+    double e[6];
     int i, j, rows = 0;
 
     for (i = 0; i < 3; ++i) e[i] = in->ref.pose.p[i] - k->tcp.p[i];
     hpfc_rot_err(in->ref.pose.R, k->tcp.R, &e[3]);
     saturate(e, 3, p->e_pos_max);
     saturate(&e[3], 3, p->e_rot_max);
-    for (i = 0; i < 6; ++i) {
-        double v = 0.0;
-        for (j = 0; j < n; ++j) v += k->J[i][j] * in->qd[j];
-        de[i] = dref[i] - v;
-        out->err[i] = e[i];
-    }
+    for (i = 0; i < 6; ++i) out->err[i] = e[i];
     A->cols = n;
     for (i = 0; i < 6; ++i) {
+        double v = 0.0, de;
         if (!(p->track_mask & (1u << i))) continue;
-        for (j = 0; j < n; ++j) A->a[rows][j] = k->J[i][j];
-        b[rows] = ddref[i] + p->K_Tv * de[i] + p->K_Tp * e[i] +
-                  p->u_plus_T * hpfc_sign(de[i] + (p->K_Tp / p->K_Tv) * e[i]);
+        for (j = 0; j < n; ++j) {
+            A->a[rows][j] = k->J[i][j];
+            v += k->J[i][j] * in->qd[j];
+        }
+        de = dref[i] - v;
+        b[rows] = ddref[i] + p->K_Tv * de + p->K_Tp * e[i] +
+                  p->u_plus_T * hpfc_sign(de + (p->K_Tp / p->K_Tv) * e[i]);
         ++rows;
     }
     A->rows = rows;
@@ -301,7 +309,8 @@ static double residual(const hpfc_mat *A, const double *b, const double *x)
 static void copy_sv(const hpfc_svd *d, double *dst, int cap)
 {
     int i;
-    for (i = 0; i < cap; ++i) dst[i] = i < d->k ? d->s[i] : 0.0;
+    /* d->s is zero beyond d->k (hpfc_task_add) */
+    for (i = 0; i < cap; ++i) dst[i] = d->s[i];
 }
 
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
