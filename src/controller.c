@@ -306,13 +306,6 @@ static double residual(const hpfc_mat *A, const double *b, const double *x)
     return sqrt(s2);
 }
 
-static void copy_sv(const hpfc_svd *d, double *dst, int cap)
-{
-    int i;
-    /* d->s is zero beyond d->k (hpfc_task_add) */
-    for (i = 0; i < cap; ++i) dst[i] = d->s[i];
-}
-
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 {
     hpfc_work *w;
@@ -378,8 +371,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     out->rows1 = rows1;
     for (i = 0; i < n; ++i) qdd[i] = 0.0;
     (void)hpfc_nullspace_init(&ns, n);
-    st = hpfc_task_add(&ns, &w->A, b1, &tol, qdd, &w->M, &w->svd, &out->rank1);
-    copy_sv(&w->svd, out->sv1, HPFC_MAT_MAX);
+    st = hpfc_level_add(&ns, &w->A, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0]);
     if (st == HPFC_OK) out->res[0] = residual(&w->A, b1, qdd);
 
     /* Line 21, done here so that a rank loss, whose measurement was valid, still
@@ -402,9 +394,9 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     /* Lines 11-12 and 17-18: level 2. */
     rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
     if (rows2 > 0) {
-        st = hpfc_task_add(&ns, &w->A, w->b, &tol, qdd, &w->M, &w->svd, &out->rank2);
+        st = hpfc_level_add(&ns, &w->A, w->b, &tol, qdd, &w->svd, &out->rank2,
+                            &out->factor[1]);
         if (st != HPFC_OK) return finish(out, st);
-        copy_sv(&w->svd, out->sv2, 6);
         out->res[1] = residual(&w->A, w->b, qdd);
         for (i = 0; i < n; ++i) share[1][i] = qdd[i] - share[0][i];
     }
@@ -439,4 +431,15 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     for (i = 0; i < n; ++i) out->qdd_c[i] = qdd[i];
     s->steps++;
     return HPFC_OK;
+}
+
+int hpfc_output_sv(const hpfc_output *out, int level, double s[HPFC_MAT_MAX])
+{
+    int i;
+    if (s == NULL) return -1;
+    if (out == NULL || (level != 1 && level != 2)) {
+        for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
+        return -1;
+    }
+    return hpfc_level_values(&out->factor[level - 1], s);
 }

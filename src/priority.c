@@ -461,9 +461,65 @@ static int all_finite(const hpfc_mat *A)
     return chk == 0.0;
 }
 
-hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
-                          const hpfc_pinv_tol *tol, double *qdd, const hpfc_mat *M_ws,
-                          hpfc_svd *svd_ws, int *rank)
+/* 1 when the exact rule is certain to keep all p singular values of a wide level's
+ * triangle T = L (lower, T[i][j] = Kc[j][i]) without computing them. With W = T^-1,
+ * s_min >= 1 / ||W||_F and s_max <= ||T||_F = sqrt(fc), so every s_i > max(rtol s_max,
+ * atol / unscale) follows from rtol ||T||_F ||W||_F < 1 and atol ||W||_F < unscale.
+ * Both are asked with a 1e-6 margin, and only where ||T||_F ||W||_F <= 1e8: there the
+ * computed W is within 2 p eps 1e8 < 1e-6 of the exact one (triangular inversion,
+ * Higham ch. 8), so a yes is never wrong. An overflow, a zero pivot or a NaN gives no:
+ * then the singular values decide, as always. tol has been checked valid. */
+static int full_rank_certain(const double (*Kc)[KW], int p, double fc, double unscale,
+                             const hpfc_pinv_tol *tol)
+{
+    double W[NL][NL], wf = 0.0, kf;
+    int i, j, l;
+    for (i = 0; i < p; ++i) {
+        const double d = Kc[i][i];
+        double inv;
+        if (!(fabs(d) > 0.0)) return 0;
+        inv = 1.0 / d;
+        W[i][i] = inv;
+        wf += inv * inv;
+        for (j = 0; j < i; ++j) {
+            double t = 0.0;
+            for (l = j; l < i; ++l) t += Kc[l][i] * W[l][j];
+            W[i][j] = -t * inv;
+            wf += W[i][j] * W[i][j];
+        }
+    }
+    wf = sqrt(wf);
+    kf = sqrt(fc) * wf;
+    if (!(kf <= 1e8)) return 0;
+    if (!(tol->rtol * kf * (1.0 + 1e-6) < 1.0)) return 0;
+    return tol->atol * wf * (1.0 + 1e-6) < unscale;
+}
+
+int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
+{
+    double K[NJ][2 * KW], sv[NJ], zero2;
+    int perm[NJ];
+    int i, l, p, sweeps;
+    if (s == NULL) return -1;
+    for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
+    if (fac == NULL || fac->p < 0 || fac->p > NJ) return -1;
+    p = fac->p;
+    if (p == 0) return 0;
+    for (i = 0; i < p; ++i)
+        for (l = 0; l < KW; ++l) K[i][l] = l < p ? fac->K[i][l] : 0.0;
+    /* the level's own first pass, on the same rows: the same values to the last bit */
+    zero2 = PR_NEGL * PR_NEGL * fac->fc;
+    if (zero2 < PR_ZERO2) zero2 = PR_ZERO2;
+    sweeps = svd_of_rows(K, p, zero2, 0, sv, perm);
+    if (sweeps < 0) return -1;
+    for (i = 0; i < p; ++i) s[i] = sv[perm[i]] * fac->unscale;
+    return p;
+}
+
+/* hpfc_task_add and hpfc_level_add; values: always compute the singular values */
+static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
+                             const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
+                             int *rank, int values, hpfc_level_factor *fac)
 {
     double Ap[NL][NJ];              /* A zero-padded, when n < NJ */
     const double *ar[NL];           /* rows of A at width NJ */
@@ -475,11 +531,11 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
     const double *qv;
     double fc, scale, unscale, zero2;
     int perm[NJ];
-    int i, j, l, m, n, k, f, p, wide, sweeps, kept, nf;
+    int i, j, l, m, n, k, f, p, wide, sweeps, kept, nf, valid;
 
     if (rank) *rank = 0;
-    if (ns == NULL || A == NULL || b == NULL || tol == NULL || qdd == NULL ||
-        M_ws == NULL || svd_ws == NULL)
+    if (fac) fac->p = 0;
+    if (ns == NULL || A == NULL || b == NULL || tol == NULL || qdd == NULL || svd_ws == NULL)
         return HPFC_E_NULL;
     m = A->rows;
     n = ns->n;
@@ -597,21 +653,33 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
         if (scale != 1.0)
             for (i = 0; i < p; ++i) u[i] *= scale;
     }
-    /* the singular values of T (= those of M that can be non-zero) */
+    if (fac) {
+        fac->p = p;
+        fac->fc = fc;
+        fac->unscale = unscale;
+        for (i = 0; i < p; ++i)
+            for (l = 0; l < p; ++l) fac->K[i][l] = Kc[i][l];
+    }
     zero2 = PR_NEGL * PR_NEGL * fc;
     if (zero2 < PR_ZERO2) zero2 = PR_ZERO2;
-    sweeps = svd_of_rows(K, p, zero2, 0, sv, perm);
-    svd_ws->sweeps = sweeps < 0 ? HPFC_SVD_MAX_SWEEPS : sweeps;
-    svd_ws->k = p;
-    for (i = 0; i < p; ++i) svd_ws->s[i] = sv[perm[i]] * unscale;
-    if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
-
-    /* the truncation rule of hpfc_svd_rank: s_i > max(rtol s_0, atol) */
+    valid = tol->rtol >= 0.0 && tol->rtol <= DBL_MAX && tol->atol >= 0.0 && tol->atol <= DBL_MAX;
     kept = 0;
-    if (tol->rtol >= 0.0 && tol->rtol <= DBL_MAX && tol->atol >= 0.0 && tol->atol <= DBL_MAX) {
-        double thr = tol->rtol * svd_ws->s[0];
-        if (thr < tol->atol) thr = tol->atol;
-        while (kept < p && svd_ws->s[kept] > thr) ++kept;
+    if (!values && valid && wide &&
+        full_rank_certain((const double(*)[KW])Kc, p, fc, unscale, tol)) {
+        kept = p; /* the usual case: no singular values needed */
+    } else {
+        /* the singular values of T (= those of M that can be non-zero) */
+        sweeps = svd_of_rows(K, p, zero2, 0, sv, perm);
+        svd_ws->sweeps = sweeps < 0 ? HPFC_SVD_MAX_SWEEPS : sweeps;
+        svd_ws->k = p;
+        for (i = 0; i < p; ++i) svd_ws->s[i] = sv[perm[i]] * unscale;
+        if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
+        /* the truncation rule of hpfc_svd_rank: s_i > max(rtol s_0, atol) */
+        if (valid) {
+            double thr = tol->rtol * svd_ws->s[0];
+            if (thr < tol->atol) thr = tol->atol;
+            while (kept < p && svd_ws->s[kept] > thr) ++kept;
+        }
     }
     if (kept == 0) return HPFC_OK;
     nf = f - kept;
@@ -676,4 +744,20 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
     ns->k = k + kept;
     if (rank) *rank = kept;
     return HPFC_OK;
+}
+
+hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
+                          const hpfc_pinv_tol *tol, double *qdd, const hpfc_mat *M_ws,
+                          hpfc_svd *svd_ws, int *rank)
+{
+    if (rank) *rank = 0;
+    if (M_ws == NULL) return HPFC_E_NULL;
+    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 1, NULL);
+}
+
+hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
+                           const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
+                           int *rank, hpfc_level_factor *fac)
+{
+    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 0, fac);
 }

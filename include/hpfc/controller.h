@@ -10,6 +10,7 @@
 #include "hpfc/kin.h"
 #include "hpfc/params.h"
 #include "hpfc/pose.h"
+#include "hpfc/priority.h"
 #include "hpfc/status.h"
 #include "hpfc/svd.h"
 
@@ -59,9 +60,10 @@ typedef struct {
     double s_in;
     int rows1;                     /**< active level-1 rows: 3, the inequality, joint limits */
     int rank1;                     /**< rank kept by the pseudoinverse of A_1 */
-    double sv1[HPFC_MAT_MAX];      /**< singular values of A_1, descending */
-    int rank2;
-    double sv2[6];                 /**< singular values of A_2 N_1 */
+    int rank2;                     /**< rank kept at level 2 (of A_2 N_1) */
+    hpfc_level_factor factor[2];   /**< levels 1 and 2 as triangles: their singular values
+                                        (of A_1, of A_2 N_1) by hpfc_output_sv, off the
+                                        real-time path; p = 0 for a level not reached */
     int rank3;                     /**< rank of N_2 (free joints for level 3; 0 if n <= 6) */
     double err[6];                 /**< level-2 pose error [p_ref - p; rotvec(R_ref R')] */
     double res[3];                 /**< ||A_i qdd_c - b_i||_2 per level (0 when absent) */
@@ -142,6 +144,13 @@ hpfc_status hpfc_mode_request(hpfc_ctrl *c, hpfc_mode_req r);
  *  advanced in both, since the measurement was valid). On every error
  *  out->qdd_c is all zero: the port must then bring the joints to a controlled stop. */
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out);
+
+/** Singular values of level 1 (A_1) or level 2 (A_2 N_1) of the period in out,
+ *  descending, into s (zero beyond the count): what the rank rule compares with
+ *  pinv_rtol and pinv_atol. hpfc_step only computes them when its rank decision needs
+ *  them; a logger calls this, outside the real-time loop if it likes. Returns the
+ *  count (0 when the level was not reached), -1 on NULL or a level other than 1, 2. */
+int hpfc_output_sv(const hpfc_output *out, int level, double s[HPFC_MAT_MAX]);
 
 #ifdef __cplusplus
 }

@@ -2,8 +2,9 @@
  * as an orthonormal basis Z of its range, N = Z' Z, instead of as an n x n matrix. A
  * level decomposes only its task in free coordinates, C = A Z' (m x f, f = n - k free
  * directions), reduced by Householder reflections to a p x p triangle (p = min(m, f))
- * whose singular values come from one-sided Jacobi rotations; every n x n product,
- * every re-orthogonalisation and the level-3 SVD are unnecessary. */
+ * whose singular values come from one-sided Jacobi rotations (in hpfc_step only when a
+ * condition bound cannot settle the rank alone); every n x n product, every
+ * re-orthogonalisation and the level-3 SVD are unnecessary. */
 #ifndef HPFC_PRIORITY_H
 #define HPFC_PRIORITY_H
 
@@ -50,6 +51,30 @@ hpfc_status hpfc_nullspace_matrix(const hpfc_nullspace *ns, hpfc_mat *N);
 hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                           const hpfc_pinv_tol *tol, double *qdd, const hpfc_mat *M_ws,
                           hpfc_svd *svd_ws, int *rank);
+
+/** A level's p x p triangle T (p = min(m, f)), kept so that M's singular values can be
+ *  computed when someone wants them rather than in every period: they are T's times
+ *  unscale. Stored as K = T' (rows of K = columns of T). */
+typedef struct {
+    int p;                                  /**< 0: no level (or it failed) */
+    double fc;                              /**< ||T||_F^2 */
+    double unscale;                         /**< power of two: s(M) = unscale s(T) */
+    double K[HPFC_MAT_MAX][HPFC_MAT_MAX];
+} hpfc_level_factor;
+
+/** As hpfc_task_add, but the singular values are computed only when the rank rule
+ *  needs them: a wide level whose full rank a condition bound (||T||_F ||T^-1||_F)
+ *  already proves keeps all its rows without them, and svd_ws->k is then 0. The
+ *  decision is the same as hpfc_task_add's. fac (may be NULL) receives the level's
+ *  triangle, for hpfc_level_values. This is what hpfc_step uses. */
+hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
+                           const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
+                           int *rank, hpfc_level_factor *fac);
+
+/** M's singular values from a level's factor, descending, into s (zero beyond p):
+ *  bit for bit what hpfc_task_add reports for the same level. Returns p (0 for no
+ *  level), or -1 on a NULL or invalid factor or when the sweep bound is reached. */
+int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX]);
 
 #ifdef __cplusplus
 }

@@ -119,7 +119,7 @@ static void check_priority(const hpfc_chain *chain, int lateral, int count, uint
     hpfc_ctrl c, c0;
     hpfc_params p, p0;
     rng_state r;
-    double worst1 = 0.0, worst_ns = 0.0, worst_l3 = 0.0;
+    double worst1 = 0.0, worst_ns = 0.0, worst_l3 = 0.0, worst_sv = 0.0;
     int t, m, full = 0;
     hpfc_eq_mode modes[2] = {HPFC_EQ_SIGN, HPFC_EQ_TANH};
     rng_seed(&r, seed);
@@ -128,7 +128,7 @@ static void check_priority(const hpfc_chain *chain, int lateral, int count, uint
         hpfc_output o, o0;
         hpfc_kin k;
         hpfc_mat A1, X;
-        double b1[4], y[4], qdd1[HPFC_MAX_DOF], d[HPFC_MAX_DOF];
+        double b1[4], y[4], qdd1[HPFC_MAX_DOF], d[HPFC_MAX_DOF], sv1[HPFC_MAT_MAX], sv2[HPFC_MAT_MAX];
         int rows, i, rank;
         hpfc_status st0, st1;
         hpfc_pinv_tol tol;
@@ -156,6 +156,15 @@ static void check_priority(const hpfc_chain *chain, int lateral, int count, uint
         assert_int_equal(hpfc_kin_eval(chain, in.q, &k), HPFC_OK);
         rows = level1_oracle(&p, &k, &o, in.wrench, &A1, b1);
         assert_int_equal(rows, o.rows1);
+        /* the singular values of A_1 the step leaves to hpfc_output_sv, against svd.c's
+         * SVD of the oracle's A_1 */
+        {
+            hpfc_svd ref;
+            assert_int_equal(hpfc_output_sv(&o, 1, sv1), rows);
+            assert_int_equal(hpfc_svd_compute(&A1, &ref), HPFC_OK);
+            for (i = 0; i < rows; ++i) worst_sv = fmax(worst_sv, fabs(sv1[i] - ref.s[i]) / ref.s[0]);
+            for (i = rows; i < HPFC_MAT_MAX; ++i) assert_true(sv1[i] == 0.0);
+        }
         assert_int_equal(o.in_active, lateral ? (o.phi_in >= 0.0) : 0);
         if (o.rank1 < rows) {
             /* lost rank: reported, and nothing but zero commanded */
@@ -174,7 +183,7 @@ static void check_priority(const hpfc_chain *chain, int lateral, int count, uint
         if (getenv("HPFC_DEBUG") && norm(y, rows) / norm(b1, rows) > 1e-11)
             printf("t=%d rel %.3g |b1| %.3g |qdd| %.3g sv1 %.3g %.3g %.3g %.3g rows %d\n", t,
                    norm(y, rows) / norm(b1, rows), norm(b1, rows), norm(o.qdd_c, chain->n),
-                   o.sv1[0], o.sv1[1], o.sv1[2], o.sv1[3], rows);
+                   sv1[0], sv1[1], sv1[2], sv1[3], rows);
         /* qdd_c - pinv(A_1) b_1 lies in null(A_1) */
         tol.rtol = p.pinv_rtol;
         tol.atol = p.pinv_atol;
@@ -200,7 +209,7 @@ static void check_priority(const hpfc_chain *chain, int lateral, int count, uint
             }
             A2.rows = rr;
             Ax(&A2, d, y2);
-            if (o.rank2 == rr && o.sv2[rr - 1] > 1e-3)
+            if (o.rank2 == rr && hpfc_output_sv(&o, 2, sv2) == rr && sv2[rr - 1] > 1e-3)
                 worst_l3 = fmax(worst_l3, norm(y2, rr) / (hpfc_mat_max_abs(&A2) * fmax(norm(d, chain->n), 1e-12)));
             assert_true(fabs(o.res[1] - o0.res[1]) <= 1e-9 * (1.0 + o0.res[1]));
         }
@@ -212,9 +221,11 @@ static void check_priority(const hpfc_chain *chain, int lateral, int count, uint
         for (i = 0; i < chain->n; ++i) assert_true(isfinite(o.qdd_c[i]));
     }
     print_message("n=%d lateral=%d: %d/%d full-rank states; worst |A1 qdd - b1|/|b1| %.2e, "
-                  "worst null-space leak %.2e, worst level-3 leak into levels 1-2 %.2e\n",
-                  chain->n, lateral, full, count, worst1, worst_ns, worst_l3);
+                  "worst null-space leak %.2e, worst level-3 leak into levels 1-2 %.2e, "
+                  "worst singular value of A_1 %.2e s_0\n",
+                  chain->n, lateral, full, count, worst1, worst_ns, worst_l3, worst_sv);
     assert_true(full >= count * 9 / 10);
+    assert_true(worst_sv <= 1e-14);
     assert_true(worst1 <= 1e-9);
     assert_true(worst_ns <= 1e-9);
     assert_true(worst_l3 <= 1e-9);
@@ -293,6 +304,7 @@ static void test_inactive_inequality_uses_no_rank(void **st)
     hpfc_params p;
     hpfc_input in;
     hpfc_output o;
+    double sv[HPFC_MAT_MAX];
     hpfc_pose tcp;
     (void)st;
     assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
@@ -311,7 +323,8 @@ static void test_inactive_inequality_uses_no_rank(void **st)
     assert_int_equal(o.rank1, 3);
     assert_int_equal(o.rank2, 3);
     assert_int_equal(o.rank3, 1);   /* 7 - 3 - 3: one joint left for level 3 */
-    assert_true(o.sv1[3] == 0.0);
+    assert_int_equal(hpfc_output_sv(&o, 1, sv), 3);
+    assert_true(sv[2] > 0.0 && sv[3] == 0.0);
     /* active: one more row, one less for level 3 */
     in.wrench[0] = 18.0; in.wrench[1] = -12.0;   /* Fxy = 21.6 */
     assert_int_equal(hpfc_reset(&c), HPFC_OK);
@@ -323,7 +336,8 @@ static void test_inactive_inequality_uses_no_rank(void **st)
      * x-y tracking of level 2 wanted too: level 2 keeps rank 2, one joint is left. */
     assert_int_equal(o.rank2, 2);
     assert_int_equal(o.rank3, 1);
-    assert_true(o.sv1[3] > 0.0);
+    assert_int_equal(hpfc_output_sv(&o, 1, sv), 4);
+    assert_true(sv[3] > 0.0);
     /* exactly at the limit: pos(0) = 1 activates the row */
     in.wrench[0] = 12.0; in.wrench[1] = -16.0;   /* Fxy = 20 */
     assert_int_equal(hpfc_reset(&c), HPFC_OK);
@@ -342,6 +356,7 @@ static void test_rank_loss_at_singularity(void **st)
     hpfc_params p;
     hpfc_input in;
     hpfc_output o;
+    double sv[HPFC_MAT_MAX];
     int i;
     (void)st;
     assert_int_equal(hpfc_robot_panda(&chain), HPFC_OK);
@@ -360,7 +375,9 @@ static void test_rank_loss_at_singularity(void **st)
     assert_int_equal(o.status, HPFC_E_RANK_LOSS);
     assert_int_equal(o.rows1, 3);
     assert_true(o.rank1 < 3);
-    print_message("Panda q=0 singular values of A_1: %.3g %.3g %.3g\n", o.sv1[0], o.sv1[1], o.sv1[2]);
+    assert_int_equal(hpfc_output_sv(&o, 1, sv), 3);
+    print_message("Panda q=0 singular values of A_1: %.3g %.3g %.3g\n", sv[0], sv[1], sv[2]);
+    assert_true(sv[2] < p.pinv_rtol * sv[0]);
     for (i = 0; i < HPFC_MAX_DOF; ++i) assert_true(o.qdd_c[i] == 0.0);
     /* Near (not at) the singularity the pseudoinverse cut-off still declares it. */
     in.q[1] = 0.003; /* s_3 / s_1 = 0.0017, below the 0.01 cut-off */

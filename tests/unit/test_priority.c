@@ -199,6 +199,78 @@ static void test_reported_singular_values(void **st)
     assert_true(worst < 5e-13);
 }
 
+/* hpfc_level_add (what hpfc_step runs: no singular values where a condition bound
+ * already proves full rank) against hpfc_task_add (always the values): the same rank,
+ * the same qdd and basis to the last bit, and hpfc_level_values giving the same values
+ * bit for bit. The levels are graded so that the smallest singular value ratio
+ * straddles the 0.01 cut-off of the paper's rule. */
+static void test_level_add_matches_task_add(void **st)
+{
+    rng_state r;
+    const hpfc_pinv_tol tol = {0.01, 1e-6};
+    int trial, i, certain = 0, decided = 0, near = 0;
+    (void)st;
+    rng_seed(&r, 17);
+    for (trial = 0; trial < 20000; ++trial) {
+        const int n = rng_int(&r, 3, HPFC_MAX_DOF);
+        const int levels = rng_int(&r, 1, 3);
+        hpfc_nullspace na, nb;
+        double qa[HPFC_MAX_DOF] = {0}, qb[HPFC_MAX_DOF] = {0};
+        int lv, j;
+        assert_int_equal(hpfc_nullspace_init(&na, n), HPFC_OK);
+        assert_int_equal(hpfc_nullspace_init(&nb, n), HPFC_OK);
+        for (lv = 0; lv < levels; ++lv) {
+            const int m = rng_int(&r, 1, n);
+            hpfc_mat A, M;
+            hpfc_svd sa, sb;
+            hpfc_level_factor fac;
+            double b[HPFC_MAT_MAX], sv[HPFC_MAT_MAX];
+            int ka, kb, cnt;
+            random_task(&r, m, n, m, &A, b);
+            /* one row scaled to sit near the cut-off, or anywhere over four decades */
+            {
+                const int row = rng_int(&r, 0, m - 1);
+                const double g = rng_int(&r, 0, 1) ? rng_range(&r, 0.002, 0.05)
+                                                   : pow(10.0, -4.0 * rng_uniform(&r));
+                for (j = 0; j < n; ++j) A.a[row][j] *= g;
+            }
+            assert_int_equal(hpfc_task_add(&na, &A, b, &tol, qa, &M, &sa, &ka), HPFC_OK);
+            assert_int_equal(hpfc_level_add(&nb, &A, b, &tol, qb, &sb, &kb, &fac), HPFC_OK);
+            assert_int_equal(ka, kb);
+            cnt = hpfc_level_values(&fac, sv);
+            assert_int_equal(cnt, sa.k);
+            for (i = 0; i < HPFC_MAT_MAX; ++i) assert_true(sv[i] == sa.s[i]);
+            if (sb.k == 0) {
+                certain++;
+                assert_int_equal(kb, cnt); /* only ever a full-rank answer */
+            } else {
+                decided++;
+                for (i = 0; i < HPFC_MAT_MAX; ++i) assert_true(sb.s[i] == sa.s[i]);
+            }
+            if (cnt > 0 && sv[cnt - 1] > 0.5 * tol.rtol * sv[0] && sv[cnt - 1] < 2.0 * tol.rtol * sv[0])
+                near++;
+            for (i = 0; i < n; ++i) assert_true(qa[i] == qb[i]);
+            assert_int_equal(na.k, nb.k);
+            assert_int_equal(na.form, nb.form);
+            for (i = 0; i < n - na.k; ++i)
+                for (j = 0; j < HPFC_MAX_DOF; ++j) assert_true(na.Z[i][j] == nb.Z[i][j]);
+        }
+    }
+    print_message("levels: %d by the condition bound, %d by their singular values, %d within "
+                  "a factor 2 of the cut-off\n", certain, decided, near);
+    assert_true(certain > 1000 && decided > 1000 && near > 1000);
+    {
+        hpfc_level_factor bad;
+        double sv[HPFC_MAT_MAX];
+        bad.p = HPFC_MAT_MAX + 1;
+        assert_int_equal(hpfc_level_values(NULL, sv), -1);
+        assert_int_equal(hpfc_level_values(&bad, sv), -1);
+        for (i = 0; i < HPFC_MAT_MAX; ++i) assert_true(sv[i] == 0.0);
+        bad.p = 0;
+        assert_int_equal(hpfc_level_values(&bad, sv), 0);
+    }
+}
+
 static void test_projection_and_errors(void **st)
 {
     hpfc_nullspace ns;
@@ -240,6 +312,7 @@ int main(void)
         cmocka_unit_test(test_against_explicit_recursion),
         cmocka_unit_test(test_more_rows_than_freedom),
         cmocka_unit_test(test_reported_singular_values),
+        cmocka_unit_test(test_level_add_matches_task_add),
         cmocka_unit_test(test_projection_and_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

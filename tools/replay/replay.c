@@ -482,6 +482,7 @@ static void put_d(FILE *f, const double *v, int cnt)
 
 static void write_row(FILE *f, double t, int n, const hpfc_output *o, const double tcp_r[3])
 {
+    double sv[HPFC_MAT_MAX];
     fprintf(f, "%.17g,%d,%s", t, (int)o->status, status_name(o->status));
     put_d(f, o->qdd_c, n);
     put_d(f, o->sigma_eq, 3);
@@ -490,9 +491,11 @@ static void write_row(FILE *f, double t, int n, const hpfc_output *o, const doub
     fprintf(f, ",%.17g,%.17g,%d", o->sigma_in, o->phi_in, o->in_active);
     put_d(f, o->s_eq, 3);
     fprintf(f, ",%.17g,%d,%d", o->s_in, o->rows1, o->rank1);
-    put_d(f, o->sv1, 4);
+    (void)hpfc_output_sv(o, 1, sv);
+    put_d(f, sv, 4);
     fprintf(f, ",%d", o->rank2);
-    put_d(f, o->sv2, 6);
+    (void)hpfc_output_sv(o, 2, sv);
+    put_d(f, sv, 6);
     fprintf(f, ",%d", o->rank3);
     put_d(f, o->res, 3);
     put_d(f, o->err, 6);

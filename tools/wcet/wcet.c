@@ -134,7 +134,7 @@ static int verify_class(const wcet_class *c, int quiet)
     int rows4 = 0, toggles = 0, prev_act = -1, r1min = 99, r1max = -1, r2min = 99, r2max = -1;
     int r3min = 99, r3max = -1, i, ok = 1, nok = 0, rank2_short = 0;
     const int rows2 = popcount6(c->p.track_mask);
-    double ratio_min = 1e300;
+    double ratio_min = 1e300, sv1[HPFC_MAT_MAX];
     char why[160] = "";
 
     if (wcet_ctrl_init(c, &ctrl) != HPFC_OK) {
@@ -159,8 +159,9 @@ static int verify_class(const wcet_class *c, int quiet)
         if (o.rank3 < r3min) r3min = o.rank3;
         if (o.rank3 > r3max) r3max = o.rank3;
         if (o.rank2 < rows2) rank2_short++;
-        if (o.sv1[0] > 0.0 && o.sv1[o.rows1 - 1] / o.sv1[0] < ratio_min)
-            ratio_min = o.sv1[o.rows1 - 1] / o.sv1[0];
+        if (hpfc_output_sv(&o, 1, sv1) > 0 && sv1[0] > 0.0 &&
+            sv1[o.rows1 - 1] / sv1[0] < ratio_min)
+            ratio_min = sv1[o.rows1 - 1] / sv1[0];
     }
     if (c->expect != WCET_EXPECT_MIXED && st_count[c->expect] != c->count) {
         ok = 0;
