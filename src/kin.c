@@ -1,11 +1,30 @@
 /* Serial-arm kinematics (include/hpfc/kin.h): chain validation, forward kinematics
  * base -> joints -> flange -> sensor -> TCP, and the geometric Jacobian of the TCP in
  * the base frame (J) and in the TCP frame (Jn). One pass over the joints, one sin/cos
- * per joint, 3x4 transforms only. */
+ * per joint, 3x4 transforms only. hpfc_chain_init records the exact structure of the
+ * fixed transforms (identity or one-axis origin rotations, local-z axes, base * origin[0],
+ * a TCP rotation equal to the flange's), and the per-call products skip the exact zeros
+ * and ones: the results are those of the full products bit for bit but for the sign of
+ * a zero. */
 #include "hpfc/kin.h"
 
 #include <math.h>
 #include <stddef.h>
+
+/* The per-joint helpers below are small pieces of one joint step; GCC's -O2 heuristics
+ * would leave several out of line (a call, and every pose passed through memory). */
+#if defined(__GNUC__)
+#define KIN_INLINE static inline __attribute__((always_inline))
+#else
+#define KIN_INLINE static inline
+#endif
+/* The 3-row loops: -O2 keeps them rolled, and their control costs as much as the
+ * arithmetic (as in priority.c). */
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
+#define KIN_UNROLL _Pragma("GCC unroll 3")
+#else
+#define KIN_UNROLL
+#endif
 
 /* Tolerance on R'R = I and det R = 1 for the fixed rotations of a chain. */
 #define HPFC_KIN_ORTHO_TOL 1e-9
@@ -37,6 +56,50 @@ static int pose_is_proper(const hpfc_pose *T)
           - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
           + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
     return fabs(det - 1.0) <= HPFC_KIN_ORTHO_TOL;
+}
+
+/* 1 when row and column k of T.R are exactly e_k (T.R rotates about axis k). */
+static int rot_fixes_axis(const hpfc_pose *T, int k)
+{
+    const double (*R)[3] = T->R;
+    int m;
+    for (m = 0; m < 3; ++m) {
+        const double e = (m == k) ? 1.0 : 0.0;
+        if (R[k][m] != e || R[m][k] != e) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* The exact structure of a fixed rotation (HPFC_ROT_*): only exact zeros and ones, as
+ * hpfc_pose_from_xyz_rpy makes them for zero angles, count. */
+static int rot_kind(const hpfc_pose *T)
+{
+    const int fx = rot_fixes_axis(T, 0), fy = rot_fixes_axis(T, 1), fz = rot_fixes_axis(T, 2);
+    if (fx && fy && fz) {
+        return HPFC_ROT_IDENTITY;
+    }
+    if (fx) {
+        return HPFC_ROT_FIX_X;
+    }
+    if (fy) {
+        return HPFC_ROT_FIX_Y;
+    }
+    return fz ? HPFC_ROT_FIX_Z : HPFC_ROT_GENERAL;
+}
+
+static int rot_equal(const hpfc_pose *A, const hpfc_pose *B)
+{
+    int i, j;
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            if (A->R[i][j] != B->R[i][j]) {
+                return 0;
+            }
+        }
+    }
+    return 1;
 }
 
 static int joint_is_valid(const hpfc_joint *j)
@@ -102,6 +165,17 @@ hpfc_status hpfc_chain_init(hpfc_chain *c)
     }
     hpfc_pose_mul(&c->flange, &c->sensor, &t);
     hpfc_pose_mul(&t, &c->tcp, &c->flange_to_tcp);
+    /* The structure hpfc_kin_eval exploits. base * origin[0] is formed here by the same
+     * arithmetic as the per-call product it replaces. */
+    hpfc_pose_mul(&c->base, &c->origin[0], &c->base_origin);
+    for (i = 0; i < HPFC_MAX_DOF; ++i) {
+        const double *a = c->joint[i].axis;
+        c->origin_kind[i] = rot_kind((i == 0) ? &c->base_origin : &c->origin[i]);
+        c->axis_is_z[i] = (i < c->n && a[0] == 0.0 && a[1] == 0.0 && a[2] == 1.0) ? 1 : 0;
+    }
+    c->flange_kind = rot_kind(&c->flange);
+    c->tcp_kind = rot_equal(&c->flange_to_tcp, &c->flange) ? HPFC_ROT_SAME
+                                                            : rot_kind(&c->flange_to_tcp);
     c->ready = 1;
     return HPFC_OK;
 }
@@ -140,7 +214,7 @@ hpfc_status hpfc_chain_set_tool(hpfc_chain *c, const double sensor_xyz[3],
  * is preserved.
  * ====================================================
  */
-static inline double k_sin(double x, double y)
+KIN_INLINE double k_sin(double x, double y)
 {
     const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
                  S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
@@ -150,7 +224,7 @@ static inline double k_sin(double x, double y)
     return x - ((z * (0.5 * y - v * r) - y) - v * S1);
 }
 
-static inline double k_cos(double x, double y)
+KIN_INLINE double k_cos(double x, double y)
 {
     const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
                  C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
@@ -161,7 +235,7 @@ static inline double k_cos(double x, double y)
     return u + (((1.0 - u) - hz) + (z * r - x * y));
 }
 
-static inline void joint_sincos(double x, double *s, double *c)
+KIN_INLINE void joint_sincos(double x, double *s, double *c)
 {
     /* pi/2 in three parts of 33 bits each (and their tails), 2/pi, and 1.5 * 2^52 to
      * round to an integer by addition */
@@ -212,67 +286,200 @@ static inline void joint_sincos(double x, double *s, double *c)
     }
 }
 
-/* T = P * origin * Rot(axis, q): one joint step, P the parent joint's frame (or the
- * base). sin/cos once; for the common local-z axis the rotation costs 12 multiplies.
- * The three poses are distinct objects (restrict), so everything stays in registers. */
-static void joint_step(const hpfc_pose *restrict P, const hpfc_pose *restrict O,
-                       const double axis[3], double q, hpfc_pose *restrict T)
+/* Products by the exact structure of a fixed rotation B (hpfc_chain_init classifies it
+ * once): a term of the full product A B whose factor from B is an exact 0 is dropped,
+ * one whose factor is an exact 1 is the entry of A itself, and the remaining terms are
+ * summed in the full product's order. For finite A the result is therefore the full
+ * product bit for bit, but possibly for the sign of a zero. */
+
+/* C.R = A.R B.R for B.R fixing axis k (row and column k are e_k), i < j the others. */
+KIN_INLINE void rot_mul_fix(const hpfc_pose *restrict A, const hpfc_pose *restrict B, int i,
+                            int j, int k, hpfc_pose *restrict C)
 {
-    double A[3][3], cq, sq;
+    const double bii = B->R[i][i], bij = B->R[i][j], bji = B->R[j][i], bjj = B->R[j][j];
     int r;
-    joint_sincos(q, &sq, &cq);
-    /* A = P.R O.R and T.p = P.R O.p + P.p, row by row from locals (straight-line) */
-    {
-        const double o00 = O->R[0][0], o01 = O->R[0][1], o02 = O->R[0][2];
-        const double o10 = O->R[1][0], o11 = O->R[1][1], o12 = O->R[1][2];
-        const double o20 = O->R[2][0], o21 = O->R[2][1], o22 = O->R[2][2];
-        const double op0 = O->p[0], op1 = O->p[1], op2 = O->p[2];
-        for (r = 0; r < 3; ++r) {
-            const double f0 = P->R[r][0], f1 = P->R[r][1], f2 = P->R[r][2];
-            A[r][0] = f0 * o00 + f1 * o10 + f2 * o20;
-            A[r][1] = f0 * o01 + f1 * o11 + f2 * o21;
-            A[r][2] = f0 * o02 + f1 * o12 + f2 * o22;
-            T->p[r] = f0 * op0 + f1 * op1 + f2 * op2 + P->p[r];
-        }
-    }
-    if (axis[0] == 0.0 && axis[1] == 0.0 && axis[2] == 1.0) {
-        for (r = 0; r < 3; ++r) {
-            T->R[r][0] = cq * A[r][0] + sq * A[r][1];
-            T->R[r][1] = cq * A[r][1] - sq * A[r][0];
-            T->R[r][2] = A[r][2];
-        }
-    } else {
-        /* Rodrigues: Rot = c I + s [a]x + (1 - c) a a'. */
-        const double x = axis[0], y = axis[1], w = axis[2], v = 1.0 - cq;
-        double G[3][3];
-        G[0][0] = cq + v * x * x;
-        G[1][1] = cq + v * y * y;
-        G[2][2] = cq + v * w * w;
-        G[0][1] = v * x * y - sq * w;
-        G[1][0] = v * x * y + sq * w;
-        G[0][2] = v * x * w + sq * y;
-        G[2][0] = v * x * w - sq * y;
-        G[1][2] = v * y * w - sq * x;
-        G[2][1] = v * y * w + sq * x;
-        for (r = 0; r < 3; ++r) {
-            T->R[r][0] = A[r][0] * G[0][0] + A[r][1] * G[1][0] + A[r][2] * G[2][0];
-            T->R[r][1] = A[r][0] * G[0][1] + A[r][1] * G[1][1] + A[r][2] * G[2][1];
-            T->R[r][2] = A[r][0] * G[0][2] + A[r][1] * G[1][2] + A[r][2] * G[2][2];
-        }
+    KIN_UNROLL
+    for (r = 0; r < 3; ++r) {
+        const double ai = A->R[r][i], aj = A->R[r][j];
+        C->R[r][i] = ai * bii + aj * bji;
+        C->R[r][j] = ai * bij + aj * bjj;
+        C->R[r][k] = A->R[r][k];
     }
 }
 
-/* C = A B for distinct A, B, C. */
-static void pose_mul_nr(const hpfc_pose *restrict A, const hpfc_pose *restrict B,
-                        hpfc_pose *restrict C)
+/* C.R = A.R B.R, B.R of the given kind (HPFC_ROT_*; C.p untouched). */
+KIN_INLINE void rot_mul_kind(const hpfc_pose *restrict A, const hpfc_pose *restrict B, int kind,
+                             hpfc_pose *restrict C)
 {
     int r;
+    switch (kind) {
+    case HPFC_ROT_IDENTITY:
+        KIN_UNROLL
+        for (r = 0; r < 3; ++r) {
+            C->R[r][0] = A->R[r][0];
+            C->R[r][1] = A->R[r][1];
+            C->R[r][2] = A->R[r][2];
+        }
+        break;
+    case HPFC_ROT_FIX_X: rot_mul_fix(A, B, 1, 2, 0, C); break;
+    case HPFC_ROT_FIX_Y: rot_mul_fix(A, B, 0, 2, 1, C); break;
+    case HPFC_ROT_FIX_Z: rot_mul_fix(A, B, 0, 1, 2, C); break;
+    default: {
+        const double b00 = B->R[0][0], b01 = B->R[0][1], b02 = B->R[0][2];
+        const double b10 = B->R[1][0], b11 = B->R[1][1], b12 = B->R[1][2];
+        const double b20 = B->R[2][0], b21 = B->R[2][1], b22 = B->R[2][2];
+        KIN_UNROLL
+        for (r = 0; r < 3; ++r) {
+            const double f0 = A->R[r][0], f1 = A->R[r][1], f2 = A->R[r][2];
+            C->R[r][0] = f0 * b00 + f1 * b10 + f2 * b20;
+            C->R[r][1] = f0 * b01 + f1 * b11 + f2 * b21;
+            C->R[r][2] = f0 * b02 + f1 * b12 + f2 * b22;
+        }
+        break;
+    }
+    }
+}
+
+/* c = A.R b + A.p (a point of A's frame in A's parent). Exact zeros of b are not
+ * skipped: at three terms a test costs about what it saves. */
+KIN_INLINE void pos_mul(const hpfc_pose *restrict A, const double *restrict b,
+                        double *restrict cp)
+{
+    const double b0 = b[0], b1 = b[1], b2 = b[2];
+    int r;
+    KIN_UNROLL
     for (r = 0; r < 3; ++r) {
-        const double f0 = A->R[r][0], f1 = A->R[r][1], f2 = A->R[r][2];
-        C->R[r][0] = f0 * B->R[0][0] + f1 * B->R[1][0] + f2 * B->R[2][0];
-        C->R[r][1] = f0 * B->R[0][1] + f1 * B->R[1][1] + f2 * B->R[2][1];
-        C->R[r][2] = f0 * B->R[0][2] + f1 * B->R[1][2] + f2 * B->R[2][2];
-        C->p[r] = f0 * B->p[0] + f1 * B->p[1] + f2 * B->p[2] + A->p[r];
+        cp[r] = A->R[r][0] * b0 + A->R[r][1] * b1 + A->R[r][2] * b2 + A->p[r];
+    }
+}
+
+/* One row t of T.R = A.R B.R Rz(q) (a joint about its local z), a the row of A.R, B.R
+ * of kind `kind` (a constant at every call, so the switch folds away). Row by row, the
+ * product A.R B.R and the rotation by q share a few registers. */
+KIN_INLINE void frame_row_z(const double *restrict a, const hpfc_pose *restrict B, int kind,
+                            double cq, double sq, double *restrict t)
+{
+    const double (*b)[3] = B->R;
+    double m0, m1;
+    switch (kind) {
+    case HPFC_ROT_IDENTITY:
+        m0 = a[0];
+        m1 = a[1];
+        t[2] = a[2];
+        break;
+    case HPFC_ROT_FIX_X:
+        m0 = a[0];
+        m1 = a[1] * b[1][1] + a[2] * b[2][1];
+        t[2] = a[1] * b[1][2] + a[2] * b[2][2];
+        break;
+    case HPFC_ROT_FIX_Y:
+        m0 = a[0] * b[0][0] + a[2] * b[2][0];
+        m1 = a[1];
+        t[2] = a[0] * b[0][2] + a[2] * b[2][2];
+        break;
+    case HPFC_ROT_FIX_Z:
+        m0 = a[0] * b[0][0] + a[1] * b[1][0];
+        m1 = a[0] * b[0][1] + a[1] * b[1][1];
+        t[2] = a[2];
+        break;
+    default:
+        m0 = a[0] * b[0][0] + a[1] * b[1][0] + a[2] * b[2][0];
+        m1 = a[0] * b[0][1] + a[1] * b[1][1] + a[2] * b[2][1];
+        t[2] = a[0] * b[0][2] + a[1] * b[1][2] + a[2] * b[2][2];
+        break;
+    }
+    t[0] = cq * m0 + sq * m1;
+    t[1] = cq * m1 - sq * m0;
+}
+
+/* T.R = A.R B.R Rz(q), B.R of kind `kind` (constant at every call). */
+KIN_INLINE void frame_rot_z(const hpfc_pose *restrict A, const hpfc_pose *restrict B, int kind,
+                            double cq, double sq, hpfc_pose *restrict T)
+{
+    frame_row_z(A->R[0], B, kind, cq, sq, T->R[0]);
+    frame_row_z(A->R[1], B, kind, cq, sq, T->R[1]);
+    frame_row_z(A->R[2], B, kind, cq, sq, T->R[2]);
+}
+
+/* T.R = A.R B.R Rot(axis, q), any axis: Rodrigues, Rot = c I + s [a]x + (1 - c) a a'. */
+KIN_INLINE void frame_rot_axis(const hpfc_pose *restrict A, const hpfc_pose *restrict B,
+                               int kind, const double axis[3], double cq, double sq,
+                               hpfc_pose *restrict T)
+{
+    const double x = axis[0], y = axis[1], w = axis[2], v = 1.0 - cq;
+    double G[3][3];
+    hpfc_pose M;
+    int r;
+    rot_mul_kind(A, B, kind, &M);
+    G[0][0] = cq + v * x * x;
+    G[1][1] = cq + v * y * y;
+    G[2][2] = cq + v * w * w;
+    G[0][1] = v * x * y - sq * w;
+    G[1][0] = v * x * y + sq * w;
+    G[0][2] = v * x * w + sq * y;
+    G[2][0] = v * x * w - sq * y;
+    G[1][2] = v * y * w - sq * x;
+    G[2][1] = v * y * w + sq * x;
+    KIN_UNROLL
+    for (r = 0; r < 3; ++r) {
+        const double m0 = M.R[r][0], m1 = M.R[r][1], m2 = M.R[r][2];
+        T->R[r][0] = m0 * G[0][0] + m1 * G[1][0] + m2 * G[2][0];
+        T->R[r][1] = m0 * G[0][1] + m1 * G[1][1] + m2 * G[2][1];
+        T->R[r][2] = m0 * G[0][2] + m1 * G[1][2] + m2 * G[2][2];
+    }
+}
+
+/* The joint frames F[0..n) at q: F[i] = F[i-1] origin[i] Rot(axis_i, q_i), and
+ * F[0] = (base origin[0]) Rot(axis_0, q_0) from the product precomputed by
+ * hpfc_chain_init. sin/cos first, so that their temporaries are dead before the
+ * products. The frames do not overlap each other, c or q (restrict). */
+static void chain_frames(const hpfc_chain *restrict c, const double *restrict q,
+                         hpfc_pose *restrict F)
+{
+    int i;
+    {
+        const hpfc_pose *B0 = &c->base_origin;
+        double cq, sq;
+        joint_sincos(q[0], &sq, &cq);
+        F[0].p[0] = B0->p[0];
+        F[0].p[1] = B0->p[1];
+        F[0].p[2] = B0->p[2];
+        /* B0 is passed as both factors with the identity kind: only A is read, and
+         * neither is written, so restrict holds. */
+        if (!c->axis_is_z[0]) {
+            frame_rot_axis(B0, B0, HPFC_ROT_IDENTITY, c->joint[0].axis, cq, sq, &F[0]);
+        } else if (c->origin_kind[0] == HPFC_ROT_IDENTITY) {
+            /* Rz(q) itself: the products by B0's zeros and ones dropped (R[2][0] and
+             * R[2][1] are +0 where the full product may give -0) */
+            F[0].R[0][0] = cq;
+            F[0].R[0][1] = -sq;
+            F[0].R[0][2] = 0.0;
+            F[0].R[1][0] = sq;
+            F[0].R[1][1] = cq;
+            F[0].R[1][2] = 0.0;
+            F[0].R[2][0] = 0.0;
+            F[0].R[2][1] = 0.0;
+            F[0].R[2][2] = 1.0;
+        } else {
+            frame_rot_z(B0, B0, HPFC_ROT_IDENTITY, cq, sq, &F[0]);
+        }
+    }
+    for (i = 1; i < c->n; ++i) {
+        const hpfc_pose *P = &F[i - 1], *O = &c->origin[i];
+        double cq, sq;
+        joint_sincos(q[i], &sq, &cq);
+        pos_mul(P, O->p, F[i].p);
+        if (!c->axis_is_z[i]) {
+            frame_rot_axis(P, O, c->origin_kind[i], c->joint[i].axis, cq, sq, &F[i]);
+            continue;
+        }
+        switch (c->origin_kind[i]) {
+        case HPFC_ROT_IDENTITY: frame_rot_z(P, O, HPFC_ROT_IDENTITY, cq, sq, &F[i]); break;
+        case HPFC_ROT_FIX_X: frame_rot_z(P, O, HPFC_ROT_FIX_X, cq, sq, &F[i]); break;
+        case HPFC_ROT_FIX_Y: frame_rot_z(P, O, HPFC_ROT_FIX_Y, cq, sq, &F[i]); break;
+        case HPFC_ROT_FIX_Z: frame_rot_z(P, O, HPFC_ROT_FIX_Z, cq, sq, &F[i]); break;
+        default: frame_rot_z(P, O, HPFC_ROT_GENERAL, cq, sq, &F[i]); break;
+        }
     }
 }
 
@@ -302,15 +509,27 @@ hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out)
     }
     n = c->n;
     out->n = n;
-    joint_step(&c->base, &c->origin[0], c->joint[0].axis, q[0], &out->frame[0]);
-    for (i = 1; i < n; ++i) {
-        joint_step(&out->frame[i - 1], &c->origin[i], c->joint[i].axis, q[i], &out->frame[i]);
-    }
+    chain_frames(c, q, out->frame);
     for (i = n; i < HPFC_MAX_DOF; ++i) {
         hpfc_pose_identity(&out->frame[i]);
     }
-    pose_mul_nr(&out->frame[n - 1], &c->flange, &out->flange);
-    pose_mul_nr(&out->frame[n - 1], &c->flange_to_tcp, &out->tcp);
+    {
+        const hpfc_pose *L = &out->frame[n - 1];
+        rot_mul_kind(L, &c->flange, c->flange_kind, &out->flange);
+        pos_mul(L, c->flange.p, out->flange.p);
+        if (c->tcp_kind == HPFC_ROT_SAME) {
+            /* flange_to_tcp.R == flange.R: the same product, copied */
+            KIN_UNROLL
+            for (r = 0; r < 3; ++r) {
+                out->tcp.R[r][0] = out->flange.R[r][0];
+                out->tcp.R[r][1] = out->flange.R[r][1];
+                out->tcp.R[r][2] = out->flange.R[r][2];
+            }
+        } else {
+            rot_mul_kind(L, &c->flange_to_tcp, c->tcp_kind, &out->tcp);
+        }
+        pos_mul(L, c->flange_to_tcp.p, out->tcp.p);
+    }
 
     /* J[:,i] = [z_i x (p_tcp - o_i); z_i], z_i = R_i axis_i, o_i = p_i (frame i);
      * Jn = blockdiag(R', R') J with R = R_tcp. The TCP pose is read into locals: the
@@ -326,7 +545,7 @@ hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out)
             double zx = F->R[0][2], zy = F->R[1][2], zz = F->R[2][2]; /* local z axis */
             double vx, vy, vz;
             const double dx = px - F->p[0], dy = py - F->p[1], dz = pz - F->p[2];
-            if (!(a[0] == 0.0 && a[1] == 0.0 && a[2] == 1.0)) {
+            if (!c->axis_is_z[i]) {
                 zx = F->R[0][0] * a[0] + F->R[0][1] * a[1] + F->R[0][2] * a[2];
                 zy = F->R[1][0] * a[0] + F->R[1][1] * a[1] + F->R[1][2] * a[2];
                 zz = F->R[2][0] * a[0] + F->R[2][1] * a[1] + F->R[2][2] * a[2];
@@ -359,16 +578,14 @@ hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out)
 
 hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp)
 {
-    hpfc_pose T[2]; /* ping-pong: parent and child are always distinct */
+    hpfc_pose F[HPFC_MAX_DOF];
     hpfc_status st = check_args(c, q, tcp);
-    int i;
     if (st != HPFC_OK) {
         return st;
     }
-    joint_step(&c->base, &c->origin[0], c->joint[0].axis, q[0], &T[0]);
-    for (i = 1; i < c->n; ++i) {
-        joint_step(&T[(i - 1) & 1], &c->origin[i], c->joint[i].axis, q[i], &T[i & 1]);
-    }
-    pose_mul_nr(&T[(c->n - 1) & 1], &c->flange_to_tcp, tcp);
+    chain_frames(c, q, F);
+    rot_mul_kind(&F[c->n - 1], &c->flange_to_tcp,
+                 (c->tcp_kind == HPFC_ROT_SAME) ? c->flange_kind : c->tcp_kind, tcp);
+    pos_mul(&F[c->n - 1], c->flange_to_tcp.p, tcp->p);
     return HPFC_OK;
 }

@@ -24,6 +24,17 @@ typedef struct {
     double effort_max;      /**< N m, > 0 */
 } hpfc_joint;
 
+/** Exact structure of a fixed rotation R, found by hpfc_chain_init (exact zeros and
+ *  ones only: an angle of 1.5707963 is not taken for pi/2). */
+enum {
+    HPFC_ROT_GENERAL = 0,   /**< no structure used */
+    HPFC_ROT_IDENTITY = 1,  /**< R = I */
+    HPFC_ROT_FIX_X = 2,     /**< row and column 0 of R are e_x: a rotation about x */
+    HPFC_ROT_FIX_Y = 3,     /**< row and column 1 are e_y */
+    HPFC_ROT_FIX_Z = 4,     /**< row and column 2 are e_z */
+    HPFC_ROT_SAME = 5       /**< (tcp_kind only) flange_to_tcp.R == flange.R */
+};
+
 /** A serial chain base -> joint 1 .. joint n -> flange -> sensor -> TCP. */
 typedef struct {
     int n;                              /**< number of joints, 1..HPFC_MAX_DOF */
@@ -35,6 +46,15 @@ typedef struct {
     /* Filled by hpfc_chain_init from the fields above; read-only afterwards. */
     hpfc_pose origin[HPFC_MAX_DOF];     /**< joint i's origin transform */
     hpfc_pose flange_to_tcp;            /**< flange * sensor * tcp */
+    /* Also filled by hpfc_chain_init: exact structure of the fixed transforms, which
+     * hpfc_kin_eval and hpfc_kin_fk use to skip products by exact zeros and ones. */
+    hpfc_pose base_origin;              /**< base * origin[0] */
+    int origin_kind[HPFC_MAX_DOF];      /**< kind (HPFC_ROT_*) of origin[i].R; of
+                                             base_origin.R for i = 0 */
+    int axis_is_z[HPFC_MAX_DOF];        /**< 1 when joint i's axis is exactly (0, 0, 1) */
+    int flange_kind;                    /**< kind of flange.R */
+    int tcp_kind;                       /**< kind of flange_to_tcp.R, or HPFC_ROT_SAME
+                                             when it equals flange.R exactly */
     int ready;                          /**< 1 after a successful hpfc_chain_init */
 } hpfc_chain;
 
