@@ -78,52 +78,125 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
                       const double share[3][HPFC_MAX_DOF], double *qdd, double alpha[3],
                       unsigned *flags)
 {
-    /* joint i: lo[i] <= qdd_i <= hi[i]; TCP axis a: tlo[a] <= J_a . qdd <= thi[a] */
+    /* joint i: lo[i] <= qdd_i <= hi[i]; TCP axis k: tlo[k] <= J_k . qdd <= thi[k] */
     double lo[HPFC_MAX_DOF], hi[HPFC_MAX_DOF], tlo[3], thi[3];
+    double x1[HPFC_MAX_DOF];  /* levels 1+2 unscaled; qdd holds 1+2+3 */
+    double js[3][3];          /* J_k . share[l] */
+    double jx[3][2];          /* J_k . x1, J_k . (x1 + share[2]): unscaled sums */
+    double jq[3];             /* J_k . qdd while fresh */
     const int n = ch->n;
     const int tcp = J != NULL && p->v_tcp_max > 0.0;
-    int i, l;
+    int i, k, l, fits = 1, fresh = 1;
 
     alpha[0] = alpha[1] = alpha[2] = 1.0;
-    for (i = 0; i < n; ++i) qdd[i] = share[0][i] + share[1][i] + share[2][i];
-    if (p->vel_ratio <= 0.0) return;
+    if (p->vel_ratio <= 0.0) {
+        for (i = 0; i < n; ++i) qdd[i] = share[0][i] + share[1][i] + share[2][i];
+        return;
+    }
     for (i = 0; i < n; ++i) {
         const double a = ch->joint[i].acc_max > 0.0 ? ch->joint[i].acc_max : p->qdd_max;
         const double v = p->vel_ratio * ch->joint[i].vel_max;
+        const double x0 = share[0][i];
+        x1[i] = x0 + share[1][i];
+        qdd[i] = x1[i] + share[2][i];
         lo[i] = (-v - qd[i]) / dt;
         hi[i] = (v - qd[i]) / dt;
         if (lo[i] < -a) lo[i] = -a;
         if (hi[i] > a) hi[i] = a;
         /* Already faster than allowed by more than a dt: the most braking there is. */
         if (lo[i] > hi[i]) lo[i] = hi[i] = qd[i] > 0.0 ? -a : a;
+        /* Level 1, levels 1+2 and the sum, bit for bit the values the scaling below
+         * tests: all inside means every fit() there gives 1 and nothing is clamped.
+         * A NaN fails the test and takes the long way. */
+        if (!(x0 >= lo[i] && x0 <= hi[i] && x1[i] >= lo[i] && x1[i] <= hi[i] &&
+              qdd[i] >= lo[i] && qdd[i] <= hi[i]))
+            fits = 0;
     }
     /* The TCP speed along each base axis: whatever the levels ask, a runaway (a
-     * singularity, a reference out of reach) moves the tool no faster than this. */
+     * singularity, a reference out of reach) moves the tool no faster than this. One
+     * pass over each Jacobian row gives every dot the scaling below may need, each
+     * summed in the order of dot() so that both give the same bits. */
     if (tcp)
-        for (i = 0; i < 3; ++i) {
-            const double v = dot(J[i], qd, n);
-            tlo[i] = (-p->v_tcp_max - v) / dt;
-            thi[i] = (p->v_tcp_max - v) / dt;
+        for (k = 0; k < 3; ++k) {
+            double v = 0.0, s0 = 0.0, s1 = 0.0, s2 = 0.0, t1 = 0.0, t2 = 0.0, lk, hk;
+            for (i = 0; i < n; ++i) {
+                const double j = J[k][i];
+                v += j * qd[i];
+                s0 += j * share[0][i];
+                s1 += j * share[1][i];
+                s2 += j * share[2][i];
+                t1 += j * x1[i];
+                t2 += j * qdd[i];
+            }
+            lk = tlo[k] = (-p->v_tcp_max - v) / dt;
+            hk = thi[k] = (p->v_tcp_max - v) / dt;
+            js[k][0] = jq[k] = s0;
+            js[k][1] = s1;
+            js[k][2] = s2;
+            jx[k][0] = t1;
+            jx[k][1] = t2;
+            /* what fit() tests for levels 2 and 3 (x and x + d) and the final check */
+            s1 += s0;
+            s2 += t1;
+            if (!(s0 >= lk && s0 <= hk && s1 >= lk && s1 <= hk && t1 >= lk && t1 <= hk &&
+                  s2 >= lk && s2 <= hk && t2 >= lk && t2 <= hk))
+                fits = 0;
         }
+    /* The common case: the unscaled sum and its partial sums fit every bound, so the
+     * scaling would return the sum unchanged with every factor 1. */
+    if (fits) return;
     /* Level 1 first at full size, then the shares of levels 2 and 3 as far as they fit:
      * every share lies in the null space of the levels above, so scaling one never
      * disturbs a higher level. */
     for (i = 0; i < n; ++i) qdd[i] = share[0][i];
     for (l = 1; l < 3; ++l) {
         double a = 1.0;
+        /* fit() gives 1 unless x + d leaves the bounds (x + d >= x for d > 0, so an x
+         * already outside is caught too): only those joints need the call */
         for (i = 0; i < n; ++i) {
-            const double ai = fit(qdd[i], share[l][i], lo[i], hi[i]);
-            if (ai < a) a = ai;
-        }
-        if (tcp)
-            for (i = 0; i < 3 && a > 0.0; ++i) {
-                const double ai = fit(dot(J[i], qdd, n), dot(J[i], share[l], n), tlo[i], thi[i]);
+            const double x = qdd[i], d = share[l][i];
+            if (d > 0.0 ? x + d > hi[i] : d < 0.0 && x + d < lo[i]) {
+                const double ai = fit(x, d, lo[i], hi[i]);
                 if (ai < a) a = ai;
             }
+        }
+        if (tcp && a > 0.0) {
+            /* all three even if a falls to 0 on the way: the final check reuses them */
+            if (!fresh)
+                for (k = 0; k < 3; ++k) jq[k] = dot(J[k], qdd, n);
+            fresh = 1;
+            for (k = 0; k < 3 && a > 0.0; ++k) {
+                const double ai = fit(jq[k], js[k][l], tlo[k], thi[k]);
+                if (ai < a) a = ai;
+            }
+        }
         alpha[l] = a;
         if (a < 1.0) *flags |= l == 1 ? HPFC_LIM_SCALED_2 : HPFC_LIM_SCALED_3;
-        if (a > 0.0)
-            for (i = 0; i < n; ++i) qdd[i] += a * share[l][i];
+        if (a > 0.0) {
+            int pulled = 0;
+            for (i = 0; i < n; ++i) {
+                const double x = qdd[i];
+                qdd[i] += a * share[l][i];
+                /* A joint inside stays inside in exact arithmetic (a <= its fit()), but
+                 * x + a d lands up to an ulp past the bound it was scaled to: that
+                 * rounding is taken off here, or the clamp below would blame level 1
+                 * (and hpfc_step stop) for a level 1 that fits. */
+                if (x >= lo[i] && x <= hi[i]) {
+                    if (qdd[i] > hi[i]) {
+                        qdd[i] = hi[i];
+                        pulled = 1;
+                    } else if (qdd[i] < lo[i]) {
+                        qdd[i] = lo[i];
+                        pulled = 1;
+                    }
+                }
+            }
+            /* unscaled on unscaled (1 * share is exact) and nothing pulled back: the sum
+             * whose dots are known (a fit() that rounds to 1 can still pull one) */
+            fresh = a == 1.0 && alpha[1] == 1.0 && !pulled;
+            if (fresh && tcp)
+                for (k = 0; k < 3; ++k) jq[k] = jx[k][l - 1];
+        }
     }
     /* Only level 1 itself can still be out of bounds: clamp a joint and say so; a TCP
      * bound level 1 alone breaks is reported (a Cartesian clamp would break its rows). */
@@ -131,15 +204,17 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
         if (qdd[i] > hi[i]) {
             qdd[i] = hi[i];
             *flags |= HPFC_LIM_LEVEL1;
+            fresh = 0;
         } else if (qdd[i] < lo[i]) {
             qdd[i] = lo[i];
             *flags |= HPFC_LIM_LEVEL1;
+            fresh = 0;
         }
     }
     if (tcp)
-        for (i = 0; i < 3; ++i) {
-            const double x = dot(J[i], qdd, n);
-            if (x > thi[i] + 1e-12 * (1.0 + fabs(thi[i])) || x < tlo[i] - 1e-12 * (1.0 + fabs(tlo[i])))
+        for (k = 0; k < 3; ++k) {
+            const double x = fresh ? jq[k] : dot(J[k], qdd, n);
+            if (x > thi[k] + 1e-12 * (1.0 + fabs(thi[k])) || x < tlo[k] - 1e-12 * (1.0 + fabs(tlo[k])))
                 *flags |= HPFC_LIM_TCP_LEVEL1;
         }
 }

@@ -101,6 +101,9 @@ static void test_scaling_random(void **st)
         assert_true(alpha[0] == 1.0);
         assert_true(alpha[1] >= 0.0 && alpha[1] <= 1.0 && alpha[2] >= 0.0 && alpha[2] <= 1.0);
         if (flags & HPFC_LIM_LEVEL1) {
+            /* only when level 1 alone does not fit: a level scaled onto a bound may
+             * round an ulp past it, and that must not be blamed on level 1 */
+            assert_false(feasible(&ch, &p, qd, dt, share[0], 0.0));
             clamped++;
             continue;
         }
