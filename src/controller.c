@@ -371,7 +371,10 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     out->rows1 = rows1;
     for (i = 0; i < n; ++i) qdd[i] = 0.0;
     (void)hpfc_nullspace_init(&ns, n);
-    st = hpfc_level_add(&ns, &w->A, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0]);
+    /* Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed and
+     * the step stops, so a partial level 1 is not worth computing. */
+    st = hpfc_level_add(&ns, &w->A, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0],
+                        HPFC_LEVEL_WHOLE);
     if (st == HPFC_OK) out->res[0] = residual(&w->A, b1, qdd);
 
     /* Line 21, done here so that a rank loss, whose measurement was valid, still
@@ -395,7 +398,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
     if (rows2 > 0) {
         st = hpfc_level_add(&ns, &w->A, w->b, &tol, qdd, &w->svd, &out->rank2,
-                            &out->factor[1]);
+                            &out->factor[1], 0);
         if (st != HPFC_OK) return finish(out, st);
         out->res[1] = residual(&w->A, w->b, qdd);
         for (i = 0; i < n; ++i) share[1][i] = qdd[i] - share[0][i];

@@ -516,10 +516,11 @@ int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
     return p;
 }
 
-/* hpfc_task_add and hpfc_level_add; values: always compute the singular values */
+/* hpfc_task_add and hpfc_level_add; values: always compute the singular values;
+ * only_whole: a level that loses rank is left out (HPFC_LEVEL_WHOLE) */
 static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                              const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
-                             int *rank, int values, hpfc_level_factor *fac)
+                             int *rank, int values, int only_whole, hpfc_level_factor *fac)
 {
     double Ap[NL][NJ];              /* A zero-padded, when n < NJ */
     const double *ar[NL];           /* rows of A at width NJ */
@@ -681,6 +682,10 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             while (kept < p && svd_ws->s[kept] > thr) ++kept;
         }
     }
+    if (only_whole && kept < m) {
+        if (rank) *rank = kept;
+        return HPFC_OK; /* the caller stops: no partial solution to compute */
+    }
     if (kept == 0) return HPFC_OK;
     nf = f - kept;
     if (kept == p && wide) {
@@ -752,12 +757,12 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
 {
     if (rank) *rank = 0;
     if (M_ws == NULL) return HPFC_E_NULL;
-    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 1, NULL);
+    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 1, 0, NULL);
 }
 
 hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                            const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
-                           int *rank, hpfc_level_factor *fac)
+                           int *rank, hpfc_level_factor *fac, unsigned flags)
 {
-    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 0, fac);
+    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 0, (flags & HPFC_LEVEL_WHOLE) != 0, fac);
 }

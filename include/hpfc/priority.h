@@ -62,14 +62,23 @@ typedef struct {
     double K[HPFC_MAT_MAX][HPFC_MAT_MAX];
 } hpfc_level_factor;
 
+/** hpfc_level_add flags. */
+enum {
+    /** The level is wanted whole or not at all: when it keeps fewer than its m rows,
+     *  *rank says so and qdd and ns are left untouched (the caller stops; hpfc_step's
+     *  level 1, whose rank loss is HPFC_E_RANK_LOSS). */
+    HPFC_LEVEL_WHOLE = 1u
+};
+
 /** As hpfc_task_add, but the singular values are computed only when the rank rule
  *  needs them: a wide level whose full rank a condition bound (||T||_F ||T^-1||_F)
  *  already proves keeps all its rows without them, and svd_ws->k is then 0. The
  *  decision is the same as hpfc_task_add's. fac (may be NULL) receives the level's
- *  triangle, for hpfc_level_values. This is what hpfc_step uses. */
+ *  triangle, for hpfc_level_values. flags: HPFC_LEVEL_* or 0. This is what hpfc_step
+ *  uses. */
 hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                            const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
-                           int *rank, hpfc_level_factor *fac);
+                           int *rank, hpfc_level_factor *fac, unsigned flags);
 
 /** M's singular values from a level's factor, descending, into s (zero beyond p):
  *  bit for bit what hpfc_task_add reports for the same level. Returns p (0 for no

@@ -9,6 +9,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <string.h>
 
 #include "hpfc/priority.h"
 #include "rng.h"
@@ -208,7 +209,7 @@ static void test_level_add_matches_task_add(void **st)
 {
     rng_state r;
     const hpfc_pinv_tol tol = {0.01, 1e-6};
-    int trial, i, certain = 0, decided = 0, near = 0;
+    int trial, i, certain = 0, decided = 0, near = 0, whole_refused = 0;
     (void)st;
     rng_seed(&r, 17);
     for (trial = 0; trial < 20000; ++trial) {
@@ -235,7 +236,24 @@ static void test_level_add_matches_task_add(void **st)
                 for (j = 0; j < n; ++j) A.a[row][j] *= g;
             }
             assert_int_equal(hpfc_task_add(&na, &A, b, &tol, qa, &M, &sa, &ka), HPFC_OK);
-            assert_int_equal(hpfc_level_add(&nb, &A, b, &tol, qb, &sb, &kb, &fac), HPFC_OK);
+            /* HPFC_LEVEL_WHOLE: the same level, or nothing at all when it loses rank */
+            {
+                hpfc_nullspace nw = nb;
+                hpfc_svd sw;
+                double qw[HPFC_MAX_DOF];
+                int kw;
+                memcpy(qw, qb, sizeof qw);
+                assert_int_equal(hpfc_level_add(&nw, &A, b, &tol, qw, &sw, &kw, &fac,
+                                                HPFC_LEVEL_WHOLE), HPFC_OK);
+                assert_int_equal(kw, ka);
+                if (kw < m) {
+                    whole_refused++;
+                    assert_true(nw.k == nb.k && nw.form == nb.form);
+                    assert_true(memcmp(nw.Z, nb.Z, sizeof nw.Z) == 0);
+                    assert_true(memcmp(qw, qb, sizeof qw) == 0);
+                }
+            }
+            assert_int_equal(hpfc_level_add(&nb, &A, b, &tol, qb, &sb, &kb, &fac, 0), HPFC_OK);
             assert_int_equal(ka, kb);
             cnt = hpfc_level_values(&fac, sv);
             assert_int_equal(cnt, sa.k);
@@ -257,8 +275,9 @@ static void test_level_add_matches_task_add(void **st)
         }
     }
     print_message("levels: %d by the condition bound, %d by their singular values, %d within "
-                  "a factor 2 of the cut-off\n", certain, decided, near);
-    assert_true(certain > 1000 && decided > 1000 && near > 1000);
+                  "a factor 2 of the cut-off; %d refused whole\n", certain, decided, near,
+                  whole_refused);
+    assert_true(certain > 1000 && decided > 1000 && near > 1000 && whole_refused > 1000);
     {
         hpfc_level_factor bad;
         double sv[HPFC_MAT_MAX];

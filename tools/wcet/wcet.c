@@ -289,9 +289,15 @@ static int time_parts(const wcet_class *run, int calls)
     hpfc_nullspace ns;
     double qdd[HPFC_MAX_DOF], y[HPFC_MAX_DOF];
     int i, k, rank, part, n;
-    const char *names[] = {"timer (empty)",     "kin_eval",      "task_add L1 4x7",
-                           "task_add L2 3x7",   "pinv 4x7 (A1)", "pinv 3x7 (A2 N1)",
-                           "svd 4x7 (A1)",      "project L3",    "recursion L1-L3"};
+    hpfc_level_factor fac;
+    /* level_add is what hpfc_step runs; task_add the same level with its singular
+     * values always computed (hpfc_output_sv's work, when a logger asks for it) */
+    const char *names[] = {"timer (empty)",        "kin_eval",
+                           "level_add L1 4x7",     "level_add L2 3x7",
+                           "task_add L1 4x7 +sv",  "task_add L2 3x7 +sv",
+                           "pinv 4x7 (A1)",        "pinv 3x7 (A2 N1)",
+                           "svd 4x7 (A1)",         "project L3",
+                           "recursion L1-L3"};
     if (hpfc_robot_sawyer(&ch) != HPFC_OK) return -1;
     n = ch.n;
     pi = (part_in *)malloc((size_t)run->count * sizeof *pi);
@@ -322,30 +328,45 @@ static int time_parts(const wcet_class *run, int calls)
                 TIMED(k, {
                     (void)hpfc_nullspace_init(&ns, n);
                     memset(qdd, 0, sizeof qdd);
-                    (void)hpfc_task_add(&ns, &cur.A1, cur.b1, &tol, qdd, &M, &d, &rank);
+                    (void)hpfc_level_add(&ns, &cur.A1, cur.b1, &tol, qdd, &d, &rank, &fac,
+                                         HPFC_LEVEL_WHOLE);
                 });
                 acc += qdd[0];
                 break;
             case 3:
                 ns = cur.ns1;
                 memcpy(qdd, cur.qdd1, sizeof qdd);
-                TIMED(k, (void)hpfc_task_add(&ns, &cur.A2, cur.b2, &tol, qdd, &M, &d, &rank));
+                TIMED(k, (void)hpfc_level_add(&ns, &cur.A2, cur.b2, &tol, qdd, &d, &rank, &fac, 0));
                 acc += qdd[0];
                 break;
             case 4:
+                TIMED(k, {
+                    (void)hpfc_nullspace_init(&ns, n);
+                    memset(qdd, 0, sizeof qdd);
+                    (void)hpfc_task_add(&ns, &cur.A1, cur.b1, &tol, qdd, &M, &d, &rank);
+                });
+                acc += qdd[0];
+                break;
+            case 5:
+                ns = cur.ns1;
+                memcpy(qdd, cur.qdd1, sizeof qdd);
+                TIMED(k, (void)hpfc_task_add(&ns, &cur.A2, cur.b2, &tol, qdd, &M, &d, &rank));
+                acc += qdd[0];
+                break;
+            case 6:
                 TIMED(k, (void)hpfc_pinv(&cur.A1, &tol, &X, &d, &rank));
                 acc += X.a[0][0];
                 break;
-            case 5:
+            case 7:
                 TIMED(k, (void)hpfc_pinv(&cur.M2, &tol, &X, &d, &rank));
                 acc += X.a[0][0];
                 break;
-            case 6:
+            case 8:
                 A = cur.A1;
                 TIMED(k, (void)hpfc_svd_compute(&A, &d));
                 acc += d.s[0];
                 break;
-            case 7:
+            case 9:
                 TIMED(k, hpfc_nullspace_project(&cur.ns2, cur.r3, y));
                 acc += y[0];
                 break;
@@ -355,8 +376,9 @@ static int time_parts(const wcet_class *run, int calls)
                     double r3[HPFC_MAX_DOF];
                     (void)hpfc_nullspace_init(&ns, n);
                     memset(qdd, 0, sizeof qdd);
-                    (void)hpfc_task_add(&ns, &cur.A1, cur.b1, &tol, qdd, &M, &d, &rank);
-                    (void)hpfc_task_add(&ns, &cur.A2, cur.b2, &tol, qdd, &M, &d, &rank);
+                    (void)hpfc_level_add(&ns, &cur.A1, cur.b1, &tol, qdd, &d, &rank, &fac,
+                                         HPFC_LEVEL_WHOLE);
+                    (void)hpfc_level_add(&ns, &cur.A2, cur.b2, &tol, qdd, &d, &rank, &fac, 0);
                     for (j = 0; j < n; ++j)
                         r3[j] = -p.K_3v * run->in[i].qd[j] +
                                 p.K_3p * (p.q0[j] - run->in[i].q[j]) - qdd[j];
