@@ -398,7 +398,7 @@ static inline void apply_g_w(double *z, const double X[][NL], const double *beta
     double y[NL];
     int i, l;
     PR_UNROLL
-    for (l = 0; l < w; ++l) y[l] = z[l];
+    for (l = 0; l < NL; ++l) y[l] = l < w ? z[l] : 0.0; /* all set: -Os cannot prove w */
     for (i = p - 1; i >= 0; --i) {
         const double *v = X[i];
         double g = 0.0;
@@ -422,7 +422,7 @@ static inline void apply_g_unit_w(double *z, int q, const double X[][NL], const 
     const double *v = X[p - 1];
     const double g = beta[p - 1] * v[q];
     PR_UNROLL
-    for (l = 0; l < w; ++l) y[l] = (l == q ? 1.0 : 0.0) - g * v[l];
+    for (l = 0; l < NL; ++l) y[l] = l < w ? (l == q ? 1.0 : 0.0) - g * v[l] : 0.0;
     for (i = p - 2; i >= 0; --i) {
         double h = 0.0;
         v = X[i];
