@@ -438,11 +438,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 
 int hpfc_output_sv(const hpfc_output *out, int level, double s[HPFC_MAT_MAX])
 {
-    int i;
     if (s == NULL) return -1;
-    if (out == NULL || (level != 1 && level != 2)) {
-        for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
-        return -1;
-    }
+    if (out == NULL || (level != 1 && level != 2)) return hpfc_level_values(NULL, s); /* zeroes s */
     return hpfc_level_values(&out->factor[level - 1], s);
 }

@@ -325,6 +325,10 @@ static void test_inactive_inequality_uses_no_rank(void **st)
     assert_int_equal(o.rank3, 1);   /* 7 - 3 - 3: one joint left for level 3 */
     assert_int_equal(hpfc_output_sv(&o, 1, sv), 3);
     assert_true(sv[2] > 0.0 && sv[3] == 0.0);
+    assert_int_equal(hpfc_output_sv(&o, 3, sv), -1);
+    assert_true(sv[0] == 0.0);
+    assert_int_equal(hpfc_output_sv(NULL, 1, sv), -1);
+    assert_int_equal(hpfc_output_sv(&o, 1, NULL), -1);
     /* active: one more row, one less for level 3 */
     in.wrench[0] = 18.0; in.wrench[1] = -12.0;   /* Fxy = 21.6 */
     assert_int_equal(hpfc_reset(&c), HPFC_OK);
