@@ -65,6 +65,20 @@ static double fit(double x, double d, double lo, double hi)
     return a < 0.0 ? 0.0 : (a > 1.0 ? 1.0 : a);
 }
 
+/* *x into [lo, hi]; 1 if it had to be moved */
+static int clamp(double *x, double lo, double hi)
+{
+    if (*x > hi) {
+        *x = hi;
+        return 1;
+    }
+    if (*x < lo) {
+        *x = lo;
+        return 1;
+    }
+    return 0;
+}
+
 static double dot(const double *a, const double *b, int n)
 {
     double s = 0.0;
@@ -181,15 +195,7 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
                  * x + a d lands up to an ulp past the bound it was scaled to: that
                  * rounding is taken off here, or the clamp below would blame level 1
                  * (and hpfc_step stop) for a level 1 that fits. */
-                if (x >= lo[i] && x <= hi[i]) {
-                    if (qdd[i] > hi[i]) {
-                        qdd[i] = hi[i];
-                        pulled = 1;
-                    } else if (qdd[i] < lo[i]) {
-                        qdd[i] = lo[i];
-                        pulled = 1;
-                    }
-                }
+                if (x >= lo[i] && x <= hi[i]) pulled |= clamp(&qdd[i], lo[i], hi[i]);
             }
             /* unscaled on unscaled (1 * share is exact) and nothing pulled back: the sum
              * whose dots are known (a fit() that rounds to 1 can still pull one) */
@@ -200,17 +206,11 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
     }
     /* Only level 1 itself can still be out of bounds: clamp a joint and say so; a TCP
      * bound level 1 alone breaks is reported (a Cartesian clamp would break its rows). */
-    for (i = 0; i < n; ++i) {
-        if (qdd[i] > hi[i]) {
-            qdd[i] = hi[i];
-            *flags |= HPFC_LIM_LEVEL1;
-            fresh = 0;
-        } else if (qdd[i] < lo[i]) {
-            qdd[i] = lo[i];
+    for (i = 0; i < n; ++i)
+        if (clamp(&qdd[i], lo[i], hi[i])) {
             *flags |= HPFC_LIM_LEVEL1;
             fresh = 0;
         }
-    }
     if (tcp)
         for (k = 0; k < 3; ++k) {
             const double x = fresh ? jq[k] : dot(J[k], qdd, n);

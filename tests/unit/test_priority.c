@@ -249,7 +249,9 @@ static void test_level_add_matches_task_add(void **st)
                 if (kw < m) {
                     whole_refused++;
                     assert_true(nw.k == nb.k && nw.form == nb.form);
-                    assert_true(memcmp(nw.Z, nb.Z, sizeof nw.Z) == 0);
+                    if (nb.form == HPFC_NS_BASIS) /* rows beyond n - k are not defined */
+                        for (i = 0; i < n - nb.k; ++i)
+                            assert_true(memcmp(nw.Z[i], nb.Z[i], sizeof nw.Z[i]) == 0);
                     assert_true(memcmp(qw, qb, sizeof qw) == 0);
                 }
             }
