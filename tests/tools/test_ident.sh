@@ -9,12 +9,14 @@
 #  - a sensor but no robot side answering: a clear error and exit 3 within 5 s;
 #  - the tool pressed on the surface at start: refused (exit 1) before anything moves;
 #  - the plant vanishing mid-sequence: a stop on stale data, exit 3.
-# Real time: about 20 s. Ports 41300-41399 on 127.0.0.1 only.
+# Real time: about 20 s. 100 free UDP ports on 127.0.0.1 only, picked at random.
 build=${BUILD:-build}
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"; kill $(jobs -p) 2>/dev/null' EXIT
 ok() { echo "ok   $1"; pass=$((pass+1)); }
 no() { echo "FAIL $1"; fail=$((fail+1)); }
+. "$(dirname "$0")/udp_ports.sh"
+B=$(free_udp_base 100) || { echo "FAIL no 100 free UDP ports"; exit 1; }
 FREE='target.center=0.08 0 -0.52'   # the work surface 0.5 m below the tool: free air
 # The watchdogs are relaxed from 100 ms to 500 ms on both sides (plant: 125 robot cycles
 # of 4 ms): this test is about the estimate and the error paths, and it shares the
@@ -55,18 +57,18 @@ for plant in cvode ode; do
 done
 
 "$build/hpfc-ident" --robot-model panda > /dev/null 2>&1; rc1=$?
-"$build/hpfc-ident" --robot-model ur5 --robot 127.0.0.1:41399 > /dev/null 2>&1; rc2=$?
+"$build/hpfc-ident" --robot-model ur5 --robot 127.0.0.1:$((B + 99)) > /dev/null 2>&1; rc2=$?
 [ "$rc1" -eq 2 ] && [ "$rc2" -eq 2 ] && ok "usage: a Panda model is refused for the (Sawyer) simulation, an unknown model anywhere" \
   || no "usage: --robot-model panda in simulation exit $rc1, ur5 exit $rc2 (want 2, 2)"
 
 # through the udp port: hpfc-plant serves the CVODE plant, hpfc-ident drives it in real time
-"$build/hpfc-plant" --plant cvode --duration 30 --quiet --sensor-port 41352 --joint-port 41300 $PW \
+"$build/hpfc-plant" --plant cvode --duration 30 --quiet --sensor-port $((B + 52)) --joint-port $B $PW \
     --set plant.tool_mass=1.0 --set "sensor.bias=0.5 -0.3 1.2 0.01 -0.02 0.003" --set "$FREE" \
     > "$tmp/plant.json" 2>&1 &
 ppid=$!
 sleep 0.5
 t0=$(now)
-"$build/hpfc-ident" --sensor 127.0.0.1:41352 --robot 127.0.0.1:41300 $IW --v-max 2 --a-max 6 --kp 6 \
+"$build/hpfc-ident" --sensor 127.0.0.1:$((B + 52)) --robot 127.0.0.1:$B $IW --v-max 2 --a-max 6 --kp 6 \
     --settle 0.2 --average 0.4 > "$tmp/port.json" 2> "$tmp/port.err"; rc=$?
 dt=$(since "$t0")
 kill $ppid 2>/dev/null; wait $ppid 2>/dev/null
@@ -79,31 +81,31 @@ grep -q '"stopped":1,"stop_reason":2' "$tmp/plant.json" && ok "port: the robot s
   || no "port: robot side: $(cat "$tmp/plant.json")"
 echo "     $(grep 'port:' "$tmp/port.err")"
 
-# no sensor answering (nothing listens on 41398/41399)
+# no sensor answering (nothing listens on B + 98 and B + 99)
 t0=$(now)
-timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:41398 --robot 127.0.0.1:41399 > "$tmp/nos.json" 2> "$tmp/nos.err"; rc=$?
+timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:$((B + 98)) --robot 127.0.0.1:$((B + 99)) > "$tmp/nos.json" 2> "$tmp/nos.err"; rc=$?
 dt=$(since "$t0")
-[ "$rc" -eq 3 ] && grep -q "no sensor answering at 127.0.0.1:41398" "$tmp/nos.err" && within "$dt" 5 && [ ! -s "$tmp/nos.json" ] \
+[ "$rc" -eq 3 ] && grep -q "no sensor answering at 127.0.0.1:$((B + 98))" "$tmp/nos.err" && within "$dt" 5 && [ ! -s "$tmp/nos.json" ] \
   && ok "no sensor: exit 3 after $dt s: $(cat "$tmp/nos.err")" || no "no sensor: exit $rc after $dt s: $(cat "$tmp/nos.err")"
 
 # a plant whose surface presses on the tool (6 mm into it, about 40 N): its sensor alone
 # serves the no-robot case, then the contact case
-"$build/hpfc-plant" --plant cvode --duration 8 --quiet --sensor-port 41353 --joint-port 41301 $PW \
+"$build/hpfc-plant" --plant cvode --duration 8 --quiet --sensor-port $((B + 53)) --joint-port $((B + 1)) $PW \
     --set plant.tool_mass=1.0 --set "target.center=0.08 0 -0.014" > "$tmp/plant2.json" 2>&1 &
 ppid=$!
 sleep 0.5
 t0=$(now)
-timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:41353 --robot 127.0.0.1:41399 $IW --start-timeout 1 \
+timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:$((B + 53)) --robot 127.0.0.1:$((B + 99)) $IW --start-timeout 1 \
     > "$tmp/nor.json" 2> "$tmp/nor.err"; rc=$?
 dt=$(since "$t0")
 [ "$rc" -eq 3 ] && grep -q "no joint state from the robot side" "$tmp/nor.err" && within "$dt" 5 && [ ! -s "$tmp/nor.json" ] \
   && ok "no robot side: exit 3 after $dt s: $(grep 'no joint state' "$tmp/nor.err")" || no "no robot side: exit $rc after $dt s: $(cat "$tmp/nor.err")"
-timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:41353 --robot 127.0.0.1:41301 $IW > "$tmp/con.json" 2> "$tmp/con.err"; rc=$?
+timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:$((B + 53)) --robot 127.0.0.1:$((B + 1)) $IW > "$tmp/con.json" 2> "$tmp/con.err"; rc=$?
 [ "$rc" -eq 1 ] && grep -q "refusing to start: the first reading shows" "$tmp/con.err" && ! grep -q "pose 1/" "$tmp/con.err" \
   && ok "contact at start: refused, $(grep -o 'shows |F| = [0-9.]* N, beyond --max-force [0-9.]* N' "$tmp/con.err")" \
   || no "contact at start: exit $rc: $(cat "$tmp/con.err")"
 # past the force check, poses scaled beyond joint 7's limit: refused before moving too
-timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:41353 --robot 127.0.0.1:41301 $IW --max-force 100 --pose-scale 1.5 \
+timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:$((B + 53)) --robot 127.0.0.1:$((B + 1)) $IW --max-force 100 --pose-scale 1.5 \
     > "$tmp/lim.json" 2> "$tmp/lim.err"; rc=$?
 [ "$rc" -eq 1 ] && grep -q "refusing to start: pose [0-9] puts joint 7 at" "$tmp/lim.err" \
   && ok "pose beyond the joint limits: refused, $(grep -o 'pose [0-9] puts joint 7 at [^,]*' "$tmp/lim.err")" \
@@ -113,11 +115,11 @@ grep -q '"commands_accepted":0,' "$tmp/plant2.json" && grep -q '"robot_stops":0,
   && ok "refusals: the robot side was never commanded (nor stopped)" || no "refusals commanded the robot: $(cat "$tmp/plant2.json")"
 
 # the plant ends 2.5 s after it started, in the middle of the second pose
-"$build/hpfc-plant" --plant cvode --duration 2.5 --quiet --sensor-port 41354 --joint-port 41302 $PW \
+"$build/hpfc-plant" --plant cvode --duration 2.5 --quiet --sensor-port $((B + 54)) --joint-port $((B + 2)) $PW \
     --set plant.tool_mass=1.0 --set "$FREE" > /dev/null 2>&1 &
 ppid=$!
 sleep 0.5
-timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:41354 --robot 127.0.0.1:41302 $IW > "$tmp/gone.json" 2> "$tmp/gone.err"; rc=$?
+timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:$((B + 54)) --robot 127.0.0.1:$((B + 2)) $IW > "$tmp/gone.json" 2> "$tmp/gone.err"; rc=$?
 wait $ppid 2>/dev/null
 [ "$rc" -eq 3 ] && grep -qE "(joint|sensor) data stale" "$tmp/gone.err" && [ ! -s "$tmp/gone.json" ] \
   && ok "plant gone mid-sequence: exit 3, $(grep -E 'data stale' "$tmp/gone.err")" || no "plant gone: exit $rc: $(cat "$tmp/gone.err")"

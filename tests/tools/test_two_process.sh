@@ -8,15 +8,18 @@
 #    the reason "sensor data stale";
 #  - killing the plant mid-run ends in a controlled stop (stale data);
 #  - no run sends a non-finite command.
-# Real time: about a minute. Ports 41152/41200 on 127.0.0.1 only.
+# Real time: about a minute. Two free UDP ports on 127.0.0.1 only, picked at random.
 build=${BUILD:-build}
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"; kill $(jobs -p) 2>/dev/null' EXIT
 scen=sim/scenarios/e1_circle_obstacle.ini
 ok() { echo "ok   $1"; pass=$((pass+1)); }
 no() { echo "FAIL $1"; fail=$((fail+1)); }
-P="--sensor-port 41152 --joint-port 41200"
-R="--sensor 127.0.0.1:41152 --robot 127.0.0.1:41200"
+. "$(dirname "$0")/udp_ports.sh"
+base=$(free_udp_base 2) || { echo "FAIL no two free UDP ports"; exit 1; }
+SP=$base JP=$((base + 1))
+P="--sensor-port $SP --joint-port $JP"
+R="--sensor 127.0.0.1:$SP --robot 127.0.0.1:$JP"
 
 field() { # file path.to.key  (JSON read with a tiny awk: flat keys are unique here)
   tr ',{}' '\n\n\n' < "$1" | sed -n "s/^\"$2\":\"\{0,1\}\([^\"]*\)\"\{0,1\}\$/\1/p" | head -1
