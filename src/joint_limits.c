@@ -51,16 +51,23 @@ int hpfc_jl_rows(const hpfc_chain *ch, const hpfc_params *p, const double *q,
 }
 
 /* Largest a in [0, 1] with lo <= x + a d <= hi, given lo <= x <= hi; when x is already
- * outside, d may only move it back (a = 0 if it would not). */
+ * outside, d may only move it back (a = 0 if it would not). A bound counts as met to
+ * FIT_TOL (1 + |bound|), the final TCP check's tolerance: a share whose component along
+ * a bound it already sits on is round-off (a few 1e-17) then keeps a = 1 whatever that
+ * round-off's sign, instead of flipping between 0 and 1 on the last bit. A joint it
+ * leaves past the bound by that much is pulled back onto it afterwards. */
+#define FIT_TOL 1e-12
+
 static double fit(double x, double d, double lo, double hi)
 {
+    const double thi = hi + FIT_TOL * (1.0 + fabs(hi)), tlo = lo - FIT_TOL * (1.0 + fabs(lo));
     double a = 1.0;
     if (d > 0.0) {
-        if (x > hi) return 0.0;
-        if (x + d > hi) a = (hi - x) / d;
+        if (x > thi) return 0.0;
+        if (x + d > thi) a = (hi - x) / d;
     } else if (d < 0.0) {
-        if (x < lo) return 0.0;
-        if (x + d < lo) a = (lo - x) / d;
+        if (x < tlo) return 0.0;
+        if (x + d < tlo) a = (lo - x) / d;
     }
     return a < 0.0 ? 0.0 : (a > 1.0 ? 1.0 : a);
 }

@@ -130,6 +130,48 @@ static void test_scaling_random(void **st)
     assert_true(scaled2 > 100 && scaled3 > 1000 && clamped > 10);
 }
 
+/* A command already on a joint bound and a share whose component along it is round-off:
+ * the share keeps its full size whatever the round-off's sign (it used to flip its
+ * factor between 0 and 1 on the last bit), and the command stays exactly on the bound. */
+static void test_round_off_along_a_bound(void **st)
+{
+    hpfc_chain ch;
+    hpfc_params p;
+    int sgn, i;
+    (void)st;
+    assert_int_equal(hpfc_robot_panda(&ch), HPFC_OK);
+    hpfc_params_default(&p);
+    for (sgn = -1; sgn <= 1; sgn += 2) {
+        double share[3][HPFC_MAX_DOF] = {{0.0}}, qd[HPFC_MAX_DOF] = {0.0}, qdd[HPFC_MAX_DOF];
+        double alpha[3];
+        unsigned flags = 0;
+        const double a0 = ch.joint[0].acc_max, u = nextafter(a0, 2.0 * a0) - a0;
+        share[0][0] = a0;             /* level 1 exactly on joint 1's acceleration bound */
+        share[1][0] = sgn * 2.0 * u;  /* level 2: two ulps of round-off along it */
+        for (i = 1; i < 7; ++i) share[1][i] = 0.1 * (i % 2 ? 1.0 : -1.0);
+        share[2][0] = -sgn * 2.0 * u;
+        for (i = 1; i < 7; ++i) share[2][i] = 0.05;
+        hpfc_limit_scale(&ch, &p, qd, p.Ts, NULL, (const double(*)[HPFC_MAX_DOF])share, qdd,
+                         alpha, &flags);
+        assert_true(alpha[1] == 1.0 && alpha[2] == 1.0);
+        assert_true(qdd[0] <= a0 && qdd[0] >= a0 * (1.0 - 1e-15));
+        for (i = 1; i < 7; ++i) assert_true(qdd[i] == share[1][i] + share[2][i]);
+        assert_int_equal(flags & (HPFC_LIM_LEVEL1 | HPFC_LIM_SCALED_2 | HPFC_LIM_SCALED_3), 0);
+    }
+    /* a real excess past the bound is still scaled */
+    {
+        double share[3][HPFC_MAX_DOF] = {{0.0}}, qd[HPFC_MAX_DOF] = {0.0}, qdd[HPFC_MAX_DOF];
+        double alpha[3];
+        unsigned flags = 0;
+        share[0][0] = ch.joint[0].acc_max;
+        share[1][0] = 1e-9;
+        hpfc_limit_scale(&ch, &p, qd, p.Ts, NULL, (const double(*)[HPFC_MAX_DOF])share, qdd,
+                         alpha, &flags);
+        assert_true(alpha[1] == 0.0);
+        assert_true(qdd[0] == ch.joint[0].acc_max);
+    }
+}
+
 static void test_scaling_off_and_overspeed(void **st)
 {
     hpfc_chain ch;
@@ -250,6 +292,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rows),
         cmocka_unit_test(test_scaling_random),
+        cmocka_unit_test(test_round_off_along_a_bound),
         cmocka_unit_test(test_scaling_off_and_overspeed),
         cmocka_unit_test(test_tcp_speed),
         cmocka_unit_test(test_step_row),

@@ -439,12 +439,6 @@ int wcet_classes(const hpfc_input *run, int nrun, wcet_class *cls, int max, cons
                       "Sawyer near q = 0, s3/s1(A_1) just above 0.01: rank kept, smallest s "
                       "inverted", SYNTH_COUNT);
         if (c == NULL) goto fail;
-        /* The largest gain the rule allows asks for more than the joints' velocity and
-         * acceleration limits on a few states, which would stop them (HPFC_E_LIMIT,
-         * after the whole recursion): the limits are left out here, so that every step
-         * is the full step this class is about. */
-        c->p.vel_ratio = 0.0;
-        c->p.v_tcp_max = 0.0;
         for (i = 0, tries = 0; i < SYNTH_COUNT && tries < 100 * SYNTH_COUNT; ++tries) {
             double q[HPFC_MAX_DOF], d[HPFC_MAX_DOF], r;
             random_dir(&rs, 7, d);
@@ -466,8 +460,6 @@ int wcet_classes(const hpfc_input *run, int nrun, wcet_class *cls, int max, cons
                       "Sawyer stretched, wrist bent: level 1 full rank, level 2 singular",
                       SYNTH_COUNT);
         if (c == NULL) goto fail;
-        c->p.vel_ratio = 0.0; /* as near_sing: no stop by the joint limits */
-        c->p.v_tcp_max = 0.0;
         for (i = 0, tries = 0; i < SYNTH_COUNT && tries < 100 * SYNTH_COUNT; ++tries) {
             double q[HPFC_MAX_DOF] = {0};
             q[0] = rnd_range(&rs, -1.0, 1.0);
@@ -487,17 +479,10 @@ int wcet_classes(const hpfc_input *run, int nrun, wcet_class *cls, int max, cons
     if (WANT("random")) {
         rs = seed_of("random");
         c = new_class(cls, &n, max, "random",
-                      "random joints and wrench over the workspace (rank loss possible)",
+                      "random joints and wrench over the workspace (rank loss and limit stops possible)",
                       4 * SYNTH_COUNT);
         if (c == NULL) goto fail;
         c->expect = WCET_EXPECT_MIXED;
-        /* Without the joint velocity / acceleration and TCP speed limits: on these jumping
-         * states they bind on most steps, and where a share meets a bound with a
-         * round-off component along it, hpfc_limit_scale scales it by 0 or by 1 on the
-         * last bit (and stops or not), so two correct implementations of the recursion
-         * (make bench) would not agree to 1e-9 on qdd. */
-        c->p.vel_ratio = 0.0;
-        c->p.v_tcp_max = 0.0;
         for (i = 0; i < c->count; ++i) {
             double q[HPFC_MAX_DOF];
             for (j = 0; j < sawyer.n; ++j) {
