@@ -181,6 +181,36 @@ static sim_body *new_obstacle(sim_scenario *s, char *err, size_t errlen)
     return b;
 }
 
+/* run.q0: the work frame's origin is the TCP at q0, so a new q0 moves it, and with it
+ * every position already read (the target, the obstacles, the metrics' obstacle areas,
+ * all stored in the base frame); later keys and the paths (relative to tcp0 at run time)
+ * follow by themselves, so the order of the keys in a file does not matter. */
+static int move_work_frame(sim_scenario *s, const double q[7], char *err, size_t errlen)
+{
+    hpfc_chain c;
+    hpfc_pose tcp;
+    double d[3];
+    int i, k;
+    if (hpfc_robot_sawyer(&c) != HPFC_OK || hpfc_kin_fk(&c, q, &tcp) != HPFC_OK) {
+        msg(err, errlen, "q0: no TCP pose for these joint angles");
+        return -1;
+    }
+    for (i = 0; i < 3; ++i) d[i] = tcp.p[i] - s->tcp0[i];
+    for (i = 0; i < 3; ++i) {
+        s->scene.target.center[i] += d[i];
+        for (k = 0; k < s->scene.nobst; ++k) s->scene.obst[k].center[i] += d[i];
+        s->tcp0[i] = tcp.p[i];
+    }
+    for (k = 0; k < s->n_obst_area; ++k) {
+        s->obst_area[k][0] += d[0];
+        s->obst_area[k][1] += d[1];
+        s->obst_area[k][2] += d[0];
+        s->obst_area[k][3] += d[1];
+    }
+    for (i = 0; i < 7; ++i) s->q0[i] = q[i];
+    return 0;
+}
+
 static int set_key(sim_scenario *s, const char *sec, int obst_index, const char *key,
                    const char *v, char *err, size_t errlen)
 {
@@ -214,7 +244,11 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             s->seed = (unsigned long long)d;
             return 0;
         }
-        if (!strcmp(key, "q0")) return parse_numbers(v, s->q0, 7, err, errlen);
+        if (!strcmp(key, "q0")) {
+            double q[7];
+            if (parse_numbers(v, q, 7, err, errlen)) return -1;
+            return move_work_frame(s, q, err, errlen);
+        }
     } else if (!strcmp(sec, "controller")) {
         const char *k = key;
         if (!strcmp(key, "eq")) k = "eq_mode";

@@ -174,6 +174,46 @@ static void test_waypoint_path(void **st)
     assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
 }
 
+/* run.q0 moves the work frame: every position follows the TCP at the new q0, whether
+ * run.q0 comes before or after the keys that place things. */
+static void test_q0_moves_work_frame(void **st)
+{
+    static const char *before = "[run]\nq0 = 0.1 -0.5 0.0 1.9 0.1 0.2 3.3\n"
+                                "[target]\ncenter = 0.08 0 -0.02\n"
+                                "[obstacle]\ncenter = 0.05 0.01 0.03\n"
+                                "[metrics]\nobstacle_area = 0.02 -0.02 0.06 0.03\n";
+    static const char *after = "[target]\ncenter = 0.08 0 -0.02\n"
+                               "[obstacle]\ncenter = 0.05 0.01 0.03\n"
+                               "[metrics]\nobstacle_area = 0.02 -0.02 0.06 0.03\n"
+                               "[run]\nq0 = 0.1 -0.5 0.0 1.9 0.1 0.2 3.3\n";
+    const double q[7] = {0.1, -0.5, 0.0, 1.9, 0.1, 0.2, 3.3};
+    hpfc_chain c;
+    hpfc_pose tcp;
+    sim_scenario a;
+    int i;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&c), HPFC_OK);
+    assert_int_equal(hpfc_kin_fk(&c, q, &tcp), HPFC_OK);
+    assert_int_equal(load_text(before), 0);
+    a = sc;
+    assert_int_equal(load_text(after), 0);
+    for (i = 0; i < 3; ++i) {
+        assert_true(fabs(a.tcp0[i] - tcp.p[i]) < 1e-12 && fabs(sc.tcp0[i] - tcp.p[i]) < 1e-12);
+        assert_true(fabs(a.scene.target.center[i] - sc.scene.target.center[i]) < 1e-12);
+        assert_true(fabs(a.scene.obst[0].center[i] - sc.scene.obst[0].center[i]) < 1e-12);
+    }
+    assert_true(fabs(sc.scene.target.center[0] - (tcp.p[0] + 0.08)) < 1e-12);
+    assert_true(fabs(sc.scene.target.center[2] - (tcp.p[2] - 0.02)) < 1e-12);
+    assert_true(fabs(sc.scene.obst[0].center[1] - (tcp.p[1] + 0.01)) < 1e-12);
+    assert_true(fabs(sc.obst_area[0][0] - (tcp.p[0] + 0.02)) < 1e-12);
+    assert_true(fabs(sc.obst_area[0][3] - (tcp.p[1] + 0.03)) < 1e-12);
+    for (i = 0; i < 4; ++i) assert_true(fabs(a.obst_area[0][i] - sc.obst_area[0][i]) < 1e-12);
+    /* the default plate follows too: its top face stays at the TCP */
+    assert_int_equal(load_text("[run]\nq0 = 0.1 -0.5 0.0 1.9 0.1 0.2 3.3\n"), 0);
+    assert_true(fabs(sc.scene.target.center[2] + 0.5 * sc.scene.target.size[2] - tcp.p[2]) < 1e-12);
+    assert_true(fabs(sc.scene.target.center[0] - (tcp.p[0] + 0.08)) < 1e-12);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -181,6 +221,7 @@ int main(void)
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_overrides),
         cmocka_unit_test(test_waypoint_path),
+        cmocka_unit_test(test_q0_moves_work_frame),
     };
     return cmocka_run_group_tests(tests, make_tmp, remove_tmp);
 }
