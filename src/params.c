@@ -180,28 +180,31 @@ const char *hpfc_in_mode_name(hpfc_in_mode m)
     return in_names[m];
 }
 
+/* index of s in names[0..count), or -1 */
+static int name_index(const char *s, const char *const *names, int count)
+{
+    int i;
+    for (i = 0; i < count; ++i)
+        if (strcmp(s, names[i]) == 0) return i;
+    return -1;
+}
+
 hpfc_status hpfc_eq_mode_parse(const char *s, hpfc_eq_mode *m)
 {
     int i;
     if (s == NULL || m == NULL) return HPFC_E_NULL;
-    for (i = 0; i < (int)HPFC_EQ_MODE_COUNT; ++i) {
-        if (strcmp(s, eq_names[i]) == 0) {
-            *m = (hpfc_eq_mode)i;
-            return HPFC_OK;
-        }
-    }
-    return HPFC_E_NOT_FOUND;
+    i = name_index(s, eq_names, (int)HPFC_EQ_MODE_COUNT);
+    if (i < 0) return HPFC_E_NOT_FOUND;
+    *m = (hpfc_eq_mode)i;
+    return HPFC_OK;
 }
 
 hpfc_status hpfc_in_mode_parse(const char *s, hpfc_in_mode *m)
 {
     int i;
     if (s == NULL || m == NULL) return HPFC_E_NULL;
-    for (i = 0; i < (int)HPFC_IN_MODE_COUNT; ++i) {
-        if (strcmp(s, in_names[i]) == 0) {
-            *m = (hpfc_in_mode)i;
-            return HPFC_OK;
-        }
-    }
-    return HPFC_E_NOT_FOUND;
+    i = name_index(s, in_names, (int)HPFC_IN_MODE_COUNT);
+    if (i < 0) return HPFC_E_NOT_FOUND;
+    *m = (hpfc_in_mode)i;
+    return HPFC_OK;
 }
