@@ -195,15 +195,7 @@ static inline void lq_w(double X[][NL], int p, int wide, double (*K)[2 * KW],
             v[i] = x0 - d;
             X[i][i] = v[i];
             beta[i] = 1.0 / (sigma * (sigma + fabs(x0)));
-            for (j = i + 1; j < p; ++j) {
-                double *xj = X[j];
-                double g = 0.0;
-                PR_UNROLL
-                for (l = 0; l < w; ++l) g += v[l] * xj[l];
-                g *= beta[i];
-                PR_UNROLL
-                for (l = 0; l < w; ++l) xj[l] -= g * v[l];
-            }
+            for (j = i + 1; j < p; ++j) reflect_w(X[j], v, beta[i], w);
         }
         K[i][i] = d;
         for (j = i + 1; j < p; ++j) {
@@ -399,15 +391,7 @@ static inline void apply_g_w(double *z, const double X[][NL], const double *beta
     int i, l;
     PR_UNROLL
     for (l = 0; l < NL; ++l) y[l] = l < w ? z[l] : 0.0; /* all set: -Os cannot prove w */
-    for (i = p - 1; i >= 0; --i) {
-        const double *v = X[i];
-        double g = 0.0;
-        PR_UNROLL
-        for (l = 0; l < w; ++l) g += v[l] * y[l];
-        g *= beta[i];
-        PR_UNROLL
-        for (l = 0; l < w; ++l) y[l] -= g * v[l];
-    }
+    for (i = p - 1; i >= 0; --i) reflect_w(y, X[i], beta[i], w);
     PR_UNROLL
     for (l = 0; l < w; ++l) z[l] = y[l];
 }
@@ -419,19 +403,10 @@ static inline void apply_g_unit_w(double *z, int q, const double X[][NL], const 
 {
     double y[NL];
     int i, l;
-    const double *v = X[p - 1];
-    const double g = beta[p - 1] * v[q];
+    const double g = beta[p - 1] * X[p - 1][q];
     PR_UNROLL
-    for (l = 0; l < NL; ++l) y[l] = l < w ? (l == q ? 1.0 : 0.0) - g * v[l] : 0.0;
-    for (i = p - 2; i >= 0; --i) {
-        double h = 0.0;
-        v = X[i];
-        PR_UNROLL
-        for (l = 0; l < w; ++l) h += v[l] * y[l];
-        h *= beta[i];
-        PR_UNROLL
-        for (l = 0; l < w; ++l) y[l] -= h * v[l];
-    }
+    for (l = 0; l < NL; ++l) y[l] = l < w ? (l == q ? 1.0 : 0.0) - g * X[p - 1][l] : 0.0;
+    for (i = p - 2; i >= 0; --i) reflect_w(y, X[i], beta[i], w);
     PR_UNROLL
     for (l = 0; l < NL; ++l) z[l] = l < w ? y[l] : 0.0;
 }
@@ -495,11 +470,30 @@ static int full_rank_certain(const double (*Kc)[KW], int p, double fc, double un
     return tol->atol * wf * (1.0 + 1e-6) < unscale;
 }
 
+/* Squared norm below which a Jacobi row is round-off, for a triangle of ||T||_F^2 = fc */
+static double negligible2(double fc)
+{
+    const double z = PR_NEGL * PR_NEGL * fc;
+    return z < PR_ZERO2 ? PR_ZERO2 : z;
+}
+
+/* The value-only first pass on the p rows of K = T' (destroyed): M's singular values
+ * s[0..p), descending (sv, perm: the caller's scratch). Returns the sweeps, or -1 if
+ * the bound was reached (s then holds the best effort). */
+static int level_sv(double (*K)[2 * KW], int p, double fc, double unscale, double *s,
+                    double *sv, int *perm)
+{
+    int i;
+    const int sweeps = svd_of_rows(K, p, negligible2(fc), 0, sv, perm);
+    for (i = 0; i < p; ++i) s[i] = sv[perm[i]] * unscale;
+    return sweeps;
+}
+
 int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
 {
-    double K[NJ][2 * KW], sv[NJ], zero2;
+    double K[NJ][2 * KW], sv[NJ];
     int perm[NJ];
-    int i, l, p, sweeps;
+    int i, l, p;
     if (s == NULL) return -1;
     for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
     if (fac == NULL || fac->p < 0 || fac->p > NJ) return -1;
@@ -507,12 +501,11 @@ int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
     if (p == 0) return 0;
     for (i = 0; i < p; ++i)
         for (l = 0; l < KW; ++l) K[i][l] = l < p ? fac->K[i][l] : 0.0;
-    /* the level's own first pass, on the same rows: the same values to the last bit */
-    zero2 = PR_NEGL * PR_NEGL * fac->fc;
-    if (zero2 < PR_ZERO2) zero2 = PR_ZERO2;
-    sweeps = svd_of_rows(K, p, zero2, 0, sv, perm);
-    if (sweeps < 0) return -1;
-    for (i = 0; i < p; ++i) s[i] = sv[perm[i]] * fac->unscale;
+    /* the level's own first pass on the same rows: the same values to the last bit */
+    if (level_sv(K, p, fac->fc, fac->unscale, s, sv, perm) < 0) {
+        for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
+        return -1;
+    }
     return p;
 }
 
@@ -530,7 +523,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     double loc[NJ + 1][NL];         /* dq and the new free directions, free coordinates */
     double beta[NL], r[NL], sv[NJ], qp[NJ], dq[NJ];
     const double *qv;
-    double fc, scale, unscale, zero2;
+    double fc, scale, unscale;
     int perm[NJ];
     int i, j, l, m, n, k, f, p, wide, sweeps, kept, nf, valid;
 
@@ -661,8 +654,6 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         for (i = 0; i < p; ++i)
             for (l = 0; l < p; ++l) fac->K[i][l] = Kc[i][l];
     }
-    zero2 = PR_NEGL * PR_NEGL * fc;
-    if (zero2 < PR_ZERO2) zero2 = PR_ZERO2;
     valid = tol->rtol >= 0.0 && tol->rtol <= DBL_MAX && tol->atol >= 0.0 && tol->atol <= DBL_MAX;
     kept = 0;
     if (!values && valid && wide &&
@@ -670,10 +661,9 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         kept = p; /* the usual case: no singular values needed */
     } else {
         /* the singular values of T (= those of M that can be non-zero) */
-        sweeps = svd_of_rows(K, p, zero2, 0, sv, perm);
+        sweeps = level_sv(K, p, fc, unscale, svd_ws->s, sv, perm);
         svd_ws->sweeps = sweeps < 0 ? HPFC_SVD_MAX_SWEEPS : sweeps;
         svd_ws->k = p;
-        for (i = 0; i < p; ++i) svd_ws->s[i] = sv[perm[i]] * unscale;
         if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
         /* the truncation rule of hpfc_svd_rank: s_i > max(rtol s_0, atol) */
         if (valid) {
@@ -699,7 +689,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             PR_UNROLL
             for (l = 0; l < KW; ++l) K[i][l] = Kc[i][l];
         }
-        sweeps = svd_of_rows(K, p, zero2, 1, sv, perm);
+        sweeps = svd_of_rows(K, p, negligible2(fc), 1, sv, perm);
         if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
         for (j = 0; j <= nf; ++j) {
             PR_UNROLL

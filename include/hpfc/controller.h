@@ -95,11 +95,8 @@ typedef struct {
 typedef struct {
     hpfc_kin kin;
     hpfc_mat A;                    /**< task matrix of the current level */
-    hpfc_mat M;                    /**< A_i N_{i-1} */
-    hpfc_mat N;                    /**< null-space projector N_{i-1} */
-    hpfc_svd svd;
-    double b[HPFC_MAT_MAX];
-    double r[HPFC_MAT_MAX];
+    hpfc_svd svd;                  /**< the current level's singular values, when computed */
+    double b[HPFC_MAT_MAX];        /**< level 2's right-hand side */
 } hpfc_work;
 
 /** One controller: arm, parameters, state and scratch, all caller-owned. */
