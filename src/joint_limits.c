@@ -52,7 +52,7 @@ int hpfc_jl_rows(const hpfc_chain *ch, const hpfc_params *p, const double *q,
 
 /* Largest a in [0, 1] with lo <= x + a d <= hi, given lo <= x <= hi; when x is already
  * outside, d may only move it back (a = 0 if it would not). A bound counts as met to
- * FIT_TOL (1 + |bound|), the final TCP check's tolerance: a share whose component along
+ * FIT_TOL (1 + |bound|), as the final TCP check does: a share whose component along
  * a bound it already sits on is round-off (a few 1e-17) then keeps a = 1 whatever that
  * round-off's sign, instead of flipping between 0 and 1 on the last bit. A joint it
  * leaves past the bound by that much is pulled back onto it afterwards. */
@@ -103,11 +103,9 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
     double lo[HPFC_MAX_DOF], hi[HPFC_MAX_DOF], tlo[3], thi[3];
     double x1[HPFC_MAX_DOF];  /* levels 1+2 unscaled; qdd holds 1+2+3 */
     double js[3][3];          /* J_k . share[l] */
-    double jx[3][2];          /* J_k . x1, J_k . (x1 + share[2]): unscaled sums */
-    double jq[3];             /* J_k . qdd while fresh */
     const int n = ch->n;
     const int tcp = J != NULL && p->v_tcp_max > 0.0;
-    int i, k, l, fits = 1, fresh = 1;
+    int i, k, l, fits = 1;
 
     alpha[0] = alpha[1] = alpha[2] = 1.0;
     if (p->vel_ratio <= 0.0) {
@@ -135,8 +133,9 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
     }
     /* The TCP speed along each base axis: whatever the levels ask, a runaway (a
      * singularity, a reference out of reach) moves the tool no faster than this. One
-     * pass over each Jacobian row gives every dot the scaling below may need, each
-     * summed in the order of dot() so that both give the same bits. */
+     * pass over each Jacobian row gives the dots of the shares and of the partial sums,
+     * each summed in the order of dot() so that the test below sees the bits the
+     * scaling would. */
     if (tcp)
         for (k = 0; k < 3; ++k) {
             double v = 0.0, s0 = 0.0, s1 = 0.0, s2 = 0.0, t1 = 0.0, t2 = 0.0, lk, hk;
@@ -151,11 +150,9 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
             }
             lk = tlo[k] = (-p->v_tcp_max - v) / dt;
             hk = thi[k] = (p->v_tcp_max - v) / dt;
-            js[k][0] = jq[k] = s0;
+            js[k][0] = s0;
             js[k][1] = s1;
             js[k][2] = s2;
-            jx[k][0] = t1;
-            jx[k][1] = t2;
             /* what fit() tests for levels 2 and 3 (x and x + d) and the final check */
             s1 += s0;
             s2 += t1;
@@ -181,20 +178,14 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
                 if (ai < a) a = ai;
             }
         }
-        if (tcp && a > 0.0) {
-            /* all three even if a falls to 0 on the way: the final check reuses them */
-            if (!fresh)
-                for (k = 0; k < 3; ++k) jq[k] = dot(J[k], qdd, n);
-            fresh = 1;
+        if (tcp)
             for (k = 0; k < 3 && a > 0.0; ++k) {
-                const double ai = fit(jq[k], js[k][l], tlo[k], thi[k]);
+                const double ai = fit(dot(J[k], qdd, n), js[k][l], tlo[k], thi[k]);
                 if (ai < a) a = ai;
             }
-        }
         alpha[l] = a;
         if (a < 1.0) *flags |= l == 1 ? HPFC_LIM_SCALED_2 : HPFC_LIM_SCALED_3;
-        if (a > 0.0) {
-            int pulled = 0;
+        if (a > 0.0)
             for (i = 0; i < n; ++i) {
                 const double x = qdd[i];
                 qdd[i] += a * share[l][i];
@@ -202,26 +193,18 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
                  * x + a d lands up to an ulp past the bound it was scaled to: that
                  * rounding is taken off here, or the clamp below would blame level 1
                  * (and hpfc_step stop) for a level 1 that fits. */
-                if (x >= lo[i] && x <= hi[i]) pulled |= clamp(&qdd[i], lo[i], hi[i]);
+                if (x >= lo[i] && x <= hi[i]) (void)clamp(&qdd[i], lo[i], hi[i]);
             }
-            /* unscaled on unscaled (1 * share is exact) and nothing pulled back: the sum
-             * whose dots are known (a fit() that rounds to 1 can still pull one) */
-            fresh = a == 1.0 && alpha[1] == 1.0 && !pulled;
-            if (fresh && tcp)
-                for (k = 0; k < 3; ++k) jq[k] = jx[k][l - 1];
-        }
     }
     /* Only level 1 itself can still be out of bounds: clamp a joint and say so; a TCP
      * bound level 1 alone breaks is reported (a Cartesian clamp would break its rows). */
     for (i = 0; i < n; ++i)
-        if (clamp(&qdd[i], lo[i], hi[i])) {
-            *flags |= HPFC_LIM_LEVEL1;
-            fresh = 0;
-        }
+        if (clamp(&qdd[i], lo[i], hi[i])) *flags |= HPFC_LIM_LEVEL1;
     if (tcp)
         for (k = 0; k < 3; ++k) {
-            const double x = fresh ? jq[k] : dot(J[k], qdd, n);
-            if (x > thi[k] + 1e-12 * (1.0 + fabs(thi[k])) || x < tlo[k] - 1e-12 * (1.0 + fabs(tlo[k])))
+            const double x = dot(J[k], qdd, n);
+            if (x > thi[k] + FIT_TOL * (1.0 + fabs(thi[k])) ||
+                x < tlo[k] - FIT_TOL * (1.0 + fabs(tlo[k])))
                 *flags |= HPFC_LIM_TCP_LEVEL1;
         }
 }
