@@ -203,7 +203,6 @@ static void test_targets_bounded(void **st)
  * approaching and restarted at the touch. */
 static void test_step_modes_and_integrals(void **st)
 {
-    static const double q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
     hpfc_chain ch;
     hpfc_params p;
     static hpfc_ctrl c;
@@ -216,7 +215,7 @@ static void test_step_modes_and_integrals(void **st)
     p.eq_mode = HPFC_EQ_SUPER_TWISTING;
     assert_int_equal(hpfc_init(&c, &ch, &p, NULL), HPFC_OK);
     memset(&in, 0, sizeof in);
-    memcpy(in.q, q0, sizeof q0);
+    memcpy(in.q, p.q0, sizeof in.q); /* the paper's q0, Table 2 */
     assert_int_equal(hpfc_kin_fk(&ch, in.q, &in.ref.pose), HPFC_OK);
     in.dt = p.Ts;
     for (k = 0; k < 10; ++k) {

@@ -257,7 +257,6 @@ static void test_tcp_speed(void **st)
  * brakes at -u_jl s(phi) / K_jl), and the force rows keep their rank. */
 static void test_step_row(void **st)
 {
-    static const double q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
     hpfc_chain ch;
     hpfc_params p;
     static hpfc_ctrl c;
@@ -267,10 +266,10 @@ static void test_step_row(void **st)
     (void)st;
     assert_int_equal(hpfc_robot_sawyer(&ch), HPFC_OK);
     hpfc_params_default(&p);
-    ch.joint[6].upper = q0[6] + p.jl_margin + 0.02;
+    ch.joint[6].upper = p.q0[6] + p.jl_margin + 0.02;
     assert_int_equal(hpfc_init(&c, &ch, &p, NULL), HPFC_OK);
     memset(&in, 0, sizeof in);
-    memcpy(in.q, q0, sizeof q0);
+    memcpy(in.q, p.q0, sizeof in.q); /* the paper's q0, Table 2 */
     in.qd[6] = 0.3;
     in.wrench[2] = 15.0;
     assert_int_equal(hpfc_kin_fk(&ch, in.q, &in.ref.pose), HPFC_OK);
