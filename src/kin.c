@@ -37,25 +37,8 @@ static int finite3(const double v[3])
 /* 1 when T is finite and T.R is a proper rotation to HPFC_KIN_ORTHO_TOL. */
 static int pose_is_proper(const hpfc_pose *T)
 {
-    const double (*R)[3] = T->R;
-    double det;
-    int i, j;
-    if (!hpfc_pose_is_finite(T)) {
-        return 0;
-    }
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            const double d = R[0][i] * R[0][j] + R[1][i] * R[1][j] + R[2][i] * R[2][j]
-                             - ((i == j) ? 1.0 : 0.0);
-            if (!(fabs(d) <= HPFC_KIN_ORTHO_TOL)) {
-                return 0;
-            }
-        }
-    }
-    det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1])
-          - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
-          + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
-    return fabs(det - 1.0) <= HPFC_KIN_ORTHO_TOL;
+    return hpfc_pose_is_finite(T) && hpfc_rot_is_proper((const double(*)[3])T->R,
+                                                        HPFC_KIN_ORTHO_TOL);
 }
 
 /* 1 when row and column k of T.R are exactly e_k (T.R rotates about axis k). */

@@ -210,3 +210,33 @@ int hpfc_pose_is_finite(const hpfc_pose *T)
     }
     return 1;
 }
+
+int hpfc_rot_is_proper(const double R[3][3], double tol)
+{
+    double det, z = 0.0;
+    int i, j;
+    if (R == NULL) {
+        return 0;
+    }
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            z += 0.0 * R[i][j]; /* NaN as soon as one entry is NaN or infinite */
+        }
+    }
+    if (!(z == 0.0)) {
+        return 0;
+    }
+    for (i = 0; i < 3; ++i) {
+        for (j = i; j < 3; ++j) {
+            const double d = R[0][i] * R[0][j] + R[1][i] * R[1][j] + R[2][i] * R[2][j]
+                             - ((i == j) ? 1.0 : 0.0);
+            if (!(fabs(d) <= tol)) {
+                return 0;
+            }
+        }
+    }
+    det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1])
+          - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
+          + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+    return fabs(det - 1.0) <= tol;
+}

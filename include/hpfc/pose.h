@@ -34,6 +34,9 @@ void hpfc_rot_err(const double Ra[3][3], const double Rb[3][3], double w[3]);
 void hpfc_rot_rpy(const double rpy[3], double R[3][3]);
 /** 1 when every entry of T is finite. */
 int hpfc_pose_is_finite(const hpfc_pose *T);
+/** 1 when R is finite and a proper rotation: |R'R - I| <= tol entry by entry and
+ *  |det R - 1| <= tol. A reflection (det -1) is orthonormal but is not a rotation. */
+int hpfc_rot_is_proper(const double R[3][3], double tol);
 
 #ifdef __cplusplus
 }

@@ -461,6 +461,38 @@ static void test_is_finite(void **state)
     assert_int_equal(hpfc_pose_is_finite(NULL), 0);
 }
 
+/* Proper rotations pass; reflections, scalings, shears and non-finite entries do not. */
+static void test_rot_is_proper(void **st)
+{
+    rng_state r;
+    double R[3][3], w[3];
+    int k, i, j;
+    (void)st;
+    rng_seed(&r, 11);
+    for (k = 0; k < 1000; ++k) {
+        for (i = 0; i < 3; ++i) w[i] = rng_range(&r, -3.0, 3.0);
+        hpfc_rot_exp(w, R);
+        assert_true(hpfc_rot_is_proper((const double(*)[3])R, 1e-12));
+        /* a mirror in one column: still orthonormal */
+        j = k % 3;
+        for (i = 0; i < 3; ++i) R[i][j] = -R[i][j];
+        assert_false(hpfc_rot_is_proper((const double(*)[3])R, 1e-6));
+        for (i = 0; i < 3; ++i) R[i][j] = -R[i][j];
+        R[k % 3][(k / 3) % 3] += 1e-3;
+        assert_false(hpfc_rot_is_proper((const double(*)[3])R, 1e-6));
+        assert_true(hpfc_rot_is_proper((const double(*)[3])R, 1e-2));
+    }
+    memset(R, 0, sizeof R);
+    R[0][0] = R[1][1] = 1.0;
+    R[2][2] = -1.0;
+    assert_false(hpfc_rot_is_proper((const double(*)[3])R, 0.5)); /* det -1 */
+    R[2][2] = NAN;
+    assert_false(hpfc_rot_is_proper((const double(*)[3])R, 1e6));
+    R[2][2] = INFINITY;
+    assert_false(hpfc_rot_is_proper((const double(*)[3])R, 1e6));
+    assert_false(hpfc_rot_is_proper(NULL, 1.0));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -474,6 +506,7 @@ int main(void)
         cmocka_unit_test(test_inverse),
         cmocka_unit_test(test_mul_aliasing_and_values),
         cmocka_unit_test(test_is_finite),
+        cmocka_unit_test(test_rot_is_proper),
     };
     rng_seed(&tp_rng, 0x706F7365u);
     return cmocka_run_group_tests(tests, NULL, NULL);
