@@ -49,7 +49,7 @@ hpfc_status hpfc_set_params(hpfc_ctrl *c, const hpfc_params *p, const char **bad
     if (bad_field) *bad_field = NULL;
     if (c == NULL || p == NULL) return HPFC_E_NULL;
     if (!c->ready) return HPFC_E_NOT_INIT;
-    st = hpfc_params_validate(p, c->chain.n, bad_field);
+    st = hpfc_params_validate_chain(p, &c->chain, bad_field);
     if (st != HPFC_OK) return st;
     c->params = *p;
     for (i = 0; i < 3; ++i)
@@ -67,7 +67,7 @@ hpfc_status hpfc_init(hpfc_ctrl *c, const hpfc_chain *chain, const hpfc_params *
     c->chain = *chain;
     st = hpfc_chain_init(&c->chain);
     if (st != HPFC_OK) return st;
-    st = hpfc_params_validate(p, c->chain.n, bad_field);
+    st = hpfc_params_validate_chain(p, &c->chain, bad_field);
     if (st != HPFC_OK) return st;
     c->params = *p;
     (void)hpfc_reset(c);
@@ -101,17 +101,21 @@ hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6])
     return HPFC_OK;
 }
 
-/* A reference orientation that is not a rotation would make the error meaningless. */
-static int is_rotation(const double R[3][3])
+/* A reference orientation that is not a rotation (a reflection is orthonormal too)
+ * would make the orientation error meaningless. */
+#define REF_ROT_TOL 1e-6
+
+/* What a caller could have overwritten in c since hpfc_init and that indexes arrays or
+ * bounds the input checks: cheap enough for every period. Comparisons are written so
+ * that a NaN fails them. */
+static hpfc_status check_ctx(const hpfc_ctrl *c)
 {
-    int i, j, k;
-    for (i = 0; i < 3; ++i)
-        for (j = 0; j < 3; ++j) {
-            double s = 0.0;
-            for (k = 0; k < 3; ++k) s += R[k][i] * R[k][j];
-            if (fabs(s - (i == j ? 1.0 : 0.0)) > 1e-6) return 0;
-        }
-    return 1;
+    const hpfc_params *p = &c->params;
+    if (c->chain.n < 1 || c->chain.n > HPFC_MAX_DOF || !c->chain.ready) return HPFC_E_CHAIN;
+    if (!(p->Ts > 0.0 && p->Ts <= 1.0) || !(p->dt_min_ratio > 0.0 && p->dt_min_ratio <= 1.0) ||
+        !(p->dt_max_ratio >= 1.0 && p->dt_max_ratio < 1e6))
+        return HPFC_E_PARAM;
+    return HPFC_OK;
 }
 
 static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
@@ -128,28 +132,67 @@ static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
     if (in->ref.flags & HPFC_REF_HAS_TWIST) z = finite_acc(z, in->ref.twist, 6);
     if (in->ref.flags & HPFC_REF_HAS_ACCEL) z = finite_acc(z, in->ref.accel, 6);
     if (!(z == 0.0)) return HPFC_E_NONFINITE;
-    if (in->dt < p->dt_min_ratio * p->Ts || in->dt > p->dt_max_ratio * p->Ts)
+    /* Negated comparisons: a NaN written into the limits or the margins fails them. */
+    if (!(in->dt >= p->dt_min_ratio * p->Ts && in->dt <= p->dt_max_ratio * p->Ts))
         return HPFC_E_RANGE;
     for (i = 0; i < n; ++i) {
         const hpfc_joint *jt = &c->chain.joint[i];
-        if (in->q[i] < jt->lower - p->q_margin || in->q[i] > jt->upper + p->q_margin)
+        if (!(in->q[i] >= jt->lower - p->q_margin && in->q[i] <= jt->upper + p->q_margin))
             return HPFC_E_RANGE;
-        if (fabs(in->qd[i]) > p->qd_ratio * jt->vel_max) return HPFC_E_RANGE;
+        if (!(fabs(in->qd[i]) <= p->qd_ratio * jt->vel_max)) return HPFC_E_RANGE;
     }
-    if (!is_rotation(in->ref.pose.R)) return HPFC_E_RANGE;
+    if (!hpfc_rot_is_proper((const double(*)[3])in->ref.pose.R, REF_ROT_TOL))
+        return HPFC_E_RANGE;
     return HPFC_OK;
 }
 
-/* Scales v (len entries) down to Euclidean norm vmax when vmax > 0. */
+/* Beyond this magnitude a square could overflow: the norms below scale first. */
+#define NORM_SAFE_MAX 1e150
+
+/* Largest |v_i|, and the Euclidean norm of v divided by it (in [1, sqrt(len)]; 0 for
+ * v = 0): |v| = m u, with no intermediate overflow for any finite v. */
+static double unit_norm(const double *v, int len, double *m)
+{
+    double u = 0.0, mx = 0.0;
+    int i;
+    for (i = 0; i < len; ++i)
+        if (fabs(v[i]) > mx) mx = fabs(v[i]);
+    *m = mx;
+    if (mx == 0.0) return 0.0;
+    for (i = 0; i < len; ++i) u += (v[i] / mx) * (v[i] / mx);
+    return sqrt(u);
+}
+
+/* sqrt(x^2 + y^2) for any finite x, y: the plain form while the squares cannot
+ * overflow, as hypot beyond (Fx = 1e308 once read as an infinite, directionless
+ * lateral force and switched the inequality's row off). */
+static double norm2_safe(double x, double y)
+{
+    double v[2], m, u;
+    if (fabs(x) < NORM_SAFE_MAX && fabs(y) < NORM_SAFE_MAX) return sqrt(x * x + y * y);
+    v[0] = x;
+    v[1] = y;
+    u = unit_norm(v, 2, &m);
+    return m * u;
+}
+
+/* Scales v (len entries) down to Euclidean norm vmax when vmax > 0, keeping its
+ * direction for any finite v (an overflowing square would have scaled it to zero). */
 static void saturate(double *v, int len, double vmax)
 {
-    double s = 0.0;
+    double s = 0.0, m, u;
     int i;
     if (vmax <= 0.0) return;
     for (i = 0; i < len; ++i) s += v[i] * v[i];
-    s = sqrt(s);
-    if (s > vmax)
-        for (i = 0; i < len; ++i) v[i] *= vmax / s;
+    if (s < NORM_SAFE_MAX * NORM_SAFE_MAX) {
+        s = sqrt(s);
+        if (s > vmax)
+            for (i = 0; i < len; ++i) v[i] *= vmax / s;
+        return;
+    }
+    u = unit_norm(v, len, &m);
+    if (u * m > vmax)
+        for (i = 0; i < len; ++i) v[i] = (v[i] / m) * (vmax / u);
 }
 
 /* Lines 4-5: the reference's velocity and acceleration, given or by backward
@@ -178,12 +221,12 @@ static void ref_derivatives(const hpfc_state *s, const hpfc_ref *ref, double dt,
 }
 
 /* Lines 6-10: constraint functions, commutation terms and the level-1 task. */
-static int level1_task(hpfc_ctrl *c, const hpfc_input *in, const double F[6],
-                       const double dF[6], const hpfc_contact_in *ci, hpfc_output *out,
-                       hpfc_mat *A, double *b)
+static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
+                       const double F[6], const double dF[6], const hpfc_contact_in *ci,
+                       hpfc_output *out, hpfc_mat *A, double *b)
 {
     const double dt = in->dt;
-    const int contact = c->state.contact.mode == HPFC_MODE_CONTACT;
+    const int contact = s->contact.mode == HPFC_MODE_CONTACT;
     const hpfc_params *p = &c->params;
     const hpfc_kin *k = &c->work.kin;
     const int n = c->chain.n;
@@ -204,17 +247,16 @@ static int level1_task(hpfc_ctrl *c, const hpfc_input *in, const double F[6],
         out->phi_eq[i] = out->sigma_eq[i] + p->K_eq[i] * out->dsigma_eq[i];
         if (!contact) continue;
         if (p->eq_mode == HPFC_EQ_SUPER_TWISTING)
-            c->state.st_int[i] =
-                hpfc_st_integrate(c->state.st_int[i], out->phi_eq[i], dt, p->st_int_max);
+            s->st_int[i] = hpfc_st_integrate(s->st_int[i], out->phi_eq[i], dt, p->st_int_max);
         g.K_ss = p->K_ss[i];
         g.K_qc = p->K_qc[i];
         g.K_t = p->K_t;
         g.K_st = p->K_st[i];
         out->s_eq[i] = hpfc_s_eq(p->eq_mode, &g, out->phi_eq[i], out->sigma_eq[i],
-                                 out->dsigma_eq[i], c->state.st_int[i]);
+                                 out->dsigma_eq[i], s->st_int[i]);
     }
 
-    Fxy = sqrt(F[0] * F[0] + F[1] * F[1]);
+    Fxy = norm2_safe(F[0], F[1]);
     if (Fxy > p->Fxy_eps) {
         hx = F[0] / Fxy;
         hy = F[1] / Fxy;
@@ -238,7 +280,7 @@ static int level1_task(hpfc_ctrl *c, const hpfc_input *in, const double F[6],
             w_xy[0] += k->Jn[3][j] * in->qd[j];
             w_xy[1] += k->Jn[4][j] * in->qd[j];
         }
-        hpfc_contact_targets(&c->state.contact, p, ci, v_z, w_xy, acc);
+        hpfc_contact_targets(&s->contact, p, ci, v_z, w_xy, acc);
         for (i = 0; i < 3; ++i) b[i] = p->K_eq[i] * acc[i];
     }
     for (i = 0; i < 3; ++i) {
@@ -306,6 +348,51 @@ static double residual(const hpfc_mat *A, const double *b, const double *x)
     return sqrt(s2);
 }
 
+/* The quantities the step forms from its inputs before it solves: any of them non-finite
+ * means an input, finite but extreme, lies outside the range the method is defined on. */
+static int level1_finite(const hpfc_output *o, const double F[6], const double dF[6],
+                         const double dref[6], const double ddref[6], const double *b, int rows)
+{
+    double z = finite_acc(0.0, F, 6);
+    z = finite_acc(z, dF, 6);
+    z = finite_acc(z, dref, 6);
+    z = finite_acc(z, ddref, 6);
+    z = finite_acc(z, o->sigma_eq, 3);
+    z = finite_acc(z, o->dsigma_eq, 3);
+    z = finite_acc(z, o->phi_eq, 3);
+    z = finite_acc(z, o->s_eq, 3);
+    z += 0.0 * o->sigma_in + 0.0 * o->phi_in;
+    z = finite_acc(z, b, rows);
+    return z == 0.0;
+}
+
+/* Line 1 and 6: filtered wrench and its backward difference. */
+static void filter_wrench(const hpfc_state *s, const hpfc_params *p, const hpfc_input *in,
+                          double F[6], double dF[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) F[i] = in->wrench[i];
+    if (s->started) {
+        for (i = 0; i < 6; ++i) F[i] = s->F_filt[i];
+        hpfc_lowpass6(F, in->wrench, p->wc_hz, in->dt);
+        for (i = 0; i < 6; ++i) dF[i] = (F[i] - s->F_filt[i]) / in->dt;
+    } else {
+        for (i = 0; i < 6; ++i) dF[i] = 0.0;
+    }
+}
+
+/* Line 21 on the candidate state: the values the next period differentiates against. */
+static void remember(hpfc_state *s, const hpfc_input *in, const double F[6],
+                     const double dref[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) s->F_filt[i] = F[i];
+    s->ref_prev = in->ref.pose;
+    for (i = 0; i < 6; ++i) s->ref_twist_prev[i] = dref[i];
+    if (s->ref_hist < 2) s->ref_hist++;
+    s->started = 1;
+}
+
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 {
     hpfc_work *w;
@@ -323,29 +410,20 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     zero_output(out, HPFC_OK);
     if (c == NULL || in == NULL) return finish(out, HPFC_E_NULL);
     if (!c->ready) return finish(out, HPFC_E_NOT_INIT);
-    st = check_input(c, in);
+    st = check_ctx(c);
+    if (st == HPFC_OK) st = check_input(c, in);
     if (st != HPFC_OK) return finish(out, st);
 
     w = &c->work;
-    s = &c->state;
     p = &c->params;
     n = c->chain.n;
     tol.rtol = p->pinv_rtol;
     tol.atol = p->pinv_atol;
+    /* Everything below advances a copy; c->state changes only at a commit. */
+    w->next = c->state;
+    s = &w->next;
 
-    /* Line 1 and 6: filtered wrench and its backward difference. */
-    for (i = 0; i < 6; ++i) F[i] = in->wrench[i];
-    if (s->started) {
-        double prev[6];
-        for (i = 0; i < 6; ++i) prev[i] = s->F_filt[i];
-        hpfc_lowpass6(prev, in->wrench, p->wc_hz, in->dt);
-        for (i = 0; i < 6; ++i) {
-            F[i] = prev[i];
-            dF[i] = (F[i] - s->F_filt[i]) / in->dt;
-        }
-    } else {
-        for (i = 0; i < 6; ++i) dF[i] = 0.0;
-    }
+    filter_wrench(s, p, in, F, dF);
     for (i = 0; i < 6; ++i) out->wrench_f[i] = F[i];
 
     /* Lines 2-3. */
@@ -367,27 +445,24 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
         for (i = 0; i < 3; ++i) s->st_int[i] = 0.0;
 
     /* Lines 7-10 and 15-16: level 1. */
-    rows1 = level1_task(c, in, F, dF, &ci, out, &w->A, b1);
+    rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A, b1);
     out->rows1 = rows1;
+    if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return finish(out, HPFC_E_RANGE);
     for (i = 0; i < n; ++i) qdd[i] = 0.0;
     (void)hpfc_nullspace_init(&ns, n);
     /* Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed and
      * the step stops, so a partial level 1 is not worth computing. */
     st = hpfc_level_add(&ns, &w->A, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0],
                         HPFC_LEVEL_WHOLE);
-    if (st == HPFC_OK) out->res[0] = residual(&w->A, b1, qdd);
-
-    /* Line 21, done here so that a rank loss, whose measurement was valid, still
-     * leaves consistent differences for the next period. */
-    for (i = 0; i < 6; ++i) s->F_filt[i] = F[i];
-    s->ref_prev = in->ref.pose;
-    for (i = 0; i < 6; ++i) s->ref_twist_prev[i] = dref[i];
-    if (s->ref_hist < 2) s->ref_hist++;
-    s->started = 1;
-
     if (st != HPFC_OK) return finish(out, st);
-    /* Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed. */
-    if (out->rank1 < rows1) return finish(out, HPFC_E_RANK_LOSS);
+    out->res[0] = residual(&w->A, b1, qdd);
+    /* Line 21. A rank loss, whose measurement was valid, still commits, so the next
+     * period's differences are consistent. */
+    remember(s, in, F, dref);
+    if (out->rank1 < rows1) {
+        c->state = *s;
+        return finish(out, HPFC_E_RANK_LOSS);
+    }
 
     for (i = 0; i < n; ++i) {
         share[0][i] = qdd[i];
@@ -396,6 +471,8 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 
     /* Lines 11-12 and 17-18: level 2. */
     rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
+    if (!(finite_acc(finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
+        return finish(out, HPFC_E_RANGE);
     if (rows2 > 0) {
         st = hpfc_level_add(&ns, &w->A, w->b, &tol, qdd, &w->svd, &out->rank2,
                             &out->factor[1], 0);
@@ -426,13 +503,13 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
      * rather than send a clamped command that no longer keeps them. */
     hpfc_limit_scale(&c->chain, p, in->qd, in->dt, (const double(*)[HPFC_MAX_DOF])w->kin.J,
                      (const double(*)[HPFC_MAX_DOF])share, qdd, out->alpha, &out->limit_flags);
+    /* Validated parameters and checked inputs keep this finite; should anything still
+     * overflow, the joints see zero and the state stays as it was. */
+    if (!all_finite(qdd, n)) return finish(out, HPFC_E_RANGE);
+    c->state = *s;
     if (out->limit_flags & (HPFC_LIM_LEVEL1 | HPFC_LIM_TCP_LEVEL1)) return finish(out, HPFC_E_LIMIT);
-
-    /* Defensive: the checks above make this unreachable, but a joint must never see
-     * a non-finite command. */
-    if (!all_finite(qdd, n)) return finish(out, HPFC_E_NONFINITE);
     for (i = 0; i < n; ++i) out->qdd_c[i] = qdd[i];
-    s->steps++;
+    c->state.steps++;
     return HPFC_OK;
 }
 

@@ -115,6 +115,35 @@ hpfc_status hpfc_robot_iiwa14(hpfc_chain *c)
     return build(c, rows, 7, flange_xyz, flange_rpy);
 }
 
+/* Home postures: in front of the arm, flange pointing straight down (docs/robots.md). */
+static const double sawyer_home[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
+static const double panda_home[7] = {0.0, -0.785398163397448, 0.0, -2.35619449019234, 0.0,
+                                     1.5707963267949, 0.785398163397448};
+static const double iiwa14_home[7] = {0.0, 0.785398163397448, 0.0, -1.5707963267949, 0.0,
+                                      0.785398163397448, 0.0};
+
+hpfc_status hpfc_robot_home_by_name(const char *name, double q[HPFC_MAX_DOF])
+{
+    const double *h = NULL;
+    int i;
+    if (name == NULL || q == NULL) {
+        return HPFC_E_NULL;
+    }
+    if (strcmp(name, "sawyer") == 0) {
+        h = sawyer_home;
+    } else if (strcmp(name, "panda") == 0) {
+        h = panda_home;
+    } else if (strcmp(name, "iiwa14") == 0) {
+        h = iiwa14_home;
+    } else {
+        return HPFC_E_NOT_FOUND;
+    }
+    for (i = 0; i < HPFC_MAX_DOF; ++i) {
+        q[i] = i < 7 ? h[i] : 0.0;
+    }
+    return HPFC_OK;
+}
+
 hpfc_status hpfc_robot_by_name(const char *name, hpfc_chain *c)
 {
     if (name == NULL || c == NULL) {

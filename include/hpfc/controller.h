@@ -94,6 +94,10 @@ typedef struct {
  *  is visible (sizeof). Contents are meaningful only inside hpfc_step. */
 typedef struct {
     hpfc_kin kin;
+    hpfc_state next;               /**< the state this period would leave: copied into
+                                        hpfc_ctrl.state only once the step is known good,
+                                        so an input whose products overflow leaves the
+                                        controller exactly as it was */
     hpfc_mat A;                    /**< task matrix of the current level */
     hpfc_svd svd;                  /**< the current level's singular values, when computed */
     double b[HPFC_MAT_MAX];        /**< level 2's right-hand side */
@@ -132,13 +136,18 @@ hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6]);
  *  HPFC_E_RANGE when it does not apply to the current mode (contact.h). */
 hpfc_status hpfc_mode_request(hpfc_ctrl *c, hpfc_mode_req r);
 
-/** One control period. Checks every input (finite; dt within its ratio bounds of Ts),
+/** One control period. Checks every input (finite; dt within its ratio bounds of Ts;
+ *  q and qd within the chain's limits; the reference orientation a proper rotation),
  *  advances the contact mode machine, then computes qdd_c = qdd_3 (or qdd_2 for
  *  n <= 6), scaled to the joints' velocity and acceleration limits (joint_limits.h).
  *  Returns HPFC_OK; HPFC_E_NULL, HPFC_E_NOT_INIT, HPFC_E_NONFINITE, HPFC_E_RANGE for bad
- *  input (state untouched); HPFC_E_RANK_LOSS when the active level-1 rows are not of full
- *  rank, HPFC_E_LIMIT when level 1 alone does not fit the joint or TCP limits (state
- *  advanced in both, since the measurement was valid). On every error
+ *  input, including finite inputs so extreme that a quantity the step forms from them
+ *  (filtered wrench, rates, constraint functions, task right-hand sides) is not finite;
+ *  HPFC_E_CHAIN, HPFC_E_PARAM when c's chain or parameters were overwritten after
+ *  hpfc_init with values it cannot run on (joint count, Ts, dt bounds): on all of these
+ *  c->state is untouched, bit for bit. HPFC_E_RANK_LOSS when the active level-1 rows are
+ *  not of full rank, HPFC_E_LIMIT when level 1 alone does not fit the joint or TCP
+ *  limits (state advanced in both, since the measurement was valid). On every error
  *  out->qdd_c is all zero: the port must then bring the joints to a controlled stop. */
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out);
 

@@ -5,6 +5,7 @@
 #define HPFC_PARAMS_H
 
 #include "hpfc/config.h"
+#include "hpfc/kin.h"
 #include "hpfc/status.h"
 
 #ifdef __cplusplus
@@ -111,10 +112,24 @@ typedef struct {
  *  q0 is the paper's Sawyer home. Does nothing if p is NULL. */
 void hpfc_params_default(hpfc_params *p);
 
-/** Checks every field for the arm with n joints. Returns HPFC_OK, or HPFC_E_PARAM with
- *  *bad_field (may be NULL) pointing to the name of the first bad field,
- *  HPFC_E_NULL on a NULL p. */
+/** Upper bound on every gain and weight, and on the gains the step forms as products
+ *  and quotients of fields (W_eq/Ks_eq*u_plus, W_in/Ks_xy*u_plus, K_Tp/K_Tv, ...): far
+ *  above any sensible tuning (Table 2's largest is 30), far below an overflow. */
+#define HPFC_GAIN_MAX 1e6
+
+/** Checks every field for an arm with n joints, and the products the step forms from
+ *  them. Returns HPFC_OK, or HPFC_E_PARAM with *bad_field (may be NULL) pointing to the
+ *  name of the first bad field, or of a product ("W_in/Ks_xy*u_plus"), HPFC_E_NULL on a
+ *  NULL p. */
 hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_field);
+
+/** hpfc_params_validate for chain c's joint count, then the fields that must agree with
+ *  c's joints: soft limits jl_margin inside every joint's range that do not meet, and,
+ *  for arms with more than 6 joints (level 3 runs), the home q0 within those soft
+ *  limits. hpfc_init and hpfc_set_params call it. HPFC_E_NOT_INIT for a chain not
+ *  initialised. */
+hpfc_status hpfc_params_validate_chain(const hpfc_params *p, const hpfc_chain *c,
+                                       const char **bad_field);
 
 /** Names for options, as used on command lines and in files:
  *  "sign" "tanh" "quasi-continuous" "twisting" "super-twisting"; "pos" "tanhp". */

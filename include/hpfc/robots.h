@@ -18,6 +18,11 @@ hpfc_status hpfc_robot_panda(hpfc_chain *c);
 hpfc_status hpfc_robot_iiwa14(hpfc_chain *c);
 /** By name: "sawyer", "panda", "iiwa14". HPFC_E_NOT_FOUND for any other. */
 hpfc_status hpfc_robot_by_name(const char *name, hpfc_chain *c);
+/** A built-in arm's home posture, in front of it with the flange pointing straight
+ *  down, inside its soft limits (docs/robots.md): the paper's q0 for "sawyer", Franka's
+ *  ready pose for "panda", [0 pi/4 0 -pi/2 0 pi/4 0] for "iiwa14". A controller's
+ *  level 3 holds it (hpfc_params.q0). HPFC_E_NOT_FOUND for any other name. */
+hpfc_status hpfc_robot_home_by_name(const char *name, double q[HPFC_MAX_DOF]);
 
 #ifdef __cplusplus
 }

@@ -368,7 +368,9 @@ static void test_rank_loss_at_singularity(void **st)
     /* q = 0 is 0.07 rad from Panda joint 4's upper limit: that limit's own row would
      * hide the force rows' rank loss this test is about. */
     paper_levels(&p);
-    for (i = 0; i < 7; ++i) p.q0[i] = 0.0;
+    /* the home is never reached here (level 1 stops first); any home inside the
+     * Panda's soft limits will do */
+    for (i = 0; i < 7; ++i) p.q0[i] = 0.5 * (chain.joint[i].lower + chain.joint[i].upper);
     assert_int_equal(hpfc_init(&c, &chain, &p, NULL), HPFC_OK);
     memset(&in, 0, sizeof in);
     assert_int_equal(hpfc_kin_fk(&chain, in.q, &in.ref.pose), HPFC_OK);

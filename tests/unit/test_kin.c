@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "hpfc/kin.h"
+#include "hpfc/params.h"
 #include "hpfc/robots.h"
 #include "rng.h"
 
@@ -523,6 +524,40 @@ static void test_robot_by_name(void **state)
     assert_int_equal(hpfc_robot_iiwa14(NULL), HPFC_E_NULL);
 }
 
+/* Each built-in home: inside the soft limits of Table 2's jl_margin (hpfc_init checks
+ * that), in front of the arm, flange pointing straight down; the Sawyer's is the
+ * paper's q0, the one hpfc_params_default gives. */
+static void test_robot_homes(void **state)
+{
+    int rb, i;
+    hpfc_chain c;
+    hpfc_params p;
+    hpfc_pose T;
+    double q[HPFC_MAX_DOF];
+    (void)state;
+    hpfc_params_default(&p);
+    for (rb = 0; rb < 3; ++rb) {
+        assert_int_equal(hpfc_robot_by_name(robot_names[rb], &c), HPFC_OK);
+        assert_int_equal(hpfc_robot_home_by_name(robot_names[rb], q), HPFC_OK);
+        for (i = 0; i < c.n; ++i) {
+            assert_true(q[i] >= c.joint[i].lower + p.jl_margin);
+            assert_true(q[i] <= c.joint[i].upper - p.jl_margin);
+        }
+        assert_int_equal(hpfc_kin_fk(&c, q, &T), HPFC_OK);
+        assert_true(T.R[2][2] < -0.99);                 /* tool axis down */
+        assert_true(T.p[0] > 0.25 && T.p[0] < 0.7);     /* in front of the base */
+        memcpy(p.q0, q, sizeof q);
+        assert_int_equal(hpfc_params_validate_chain(&p, &c, NULL), HPFC_OK);
+    }
+    hpfc_params_default(&p);
+    assert_int_equal(hpfc_robot_home_by_name("sawyer", q), HPFC_OK);
+    assert_memory_equal(q, p.q0, sizeof q);
+    assert_true(q[0] == 0.003 && q[3] == 2.044 && q[6] == 3.382);
+    assert_int_equal(hpfc_robot_home_by_name("ur5", q), HPFC_E_NOT_FOUND);
+    assert_int_equal(hpfc_robot_home_by_name(NULL, q), HPFC_E_NULL);
+    assert_int_equal(hpfc_robot_home_by_name("panda", NULL), HPFC_E_NULL);
+}
+
 /* Each mutation of a valid chain must give HPFC_E_CHAIN and leave ready = 0. */
 static void expect_chain_error(hpfc_chain *c, const char *what)
 {
@@ -672,6 +707,7 @@ int main(void)
         cmocka_unit_test(test_panda_iiwa_checks),
         cmocka_unit_test(test_robot_data),
         cmocka_unit_test(test_robot_by_name),
+        cmocka_unit_test(test_robot_homes),
         cmocka_unit_test(test_chain_validation),
         cmocka_unit_test(test_set_tool),
         cmocka_unit_test(test_eval_errors),

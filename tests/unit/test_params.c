@@ -9,7 +9,9 @@
 #include <math.h>
 #include <string.h>
 
+#include "hpfc/controller.h"
 #include "hpfc/params.h"
+#include "hpfc/robots.h"
 #include "hpfc/status.h"
 
 static void test_table2(void **st)
@@ -108,6 +110,105 @@ static void test_each_bad_field(void **st)
     }
 }
 
+/* Fields each finite and positive whose products the step forms overflow: refused, and
+ * named (before, each step on valid input then returned HPFC_E_NONFINITE). */
+static void test_overflowing_products(void **st)
+{
+    int checked = 0;
+    (void)st;
+    BAD(q.u_plus = 1e308, "u_plus");
+    BAD(q.W_in = 1e308, "W_in");
+    BAD(q.Ks_xy = 1e-308, "W_in/Ks_xy*u_plus");
+    BAD(q.Ks_eq[1] = 1e-300, "W_eq/Ks_eq*u_plus");
+    BAD(q.K_eq[2] = 1e-300, "W_eq/(Ks_eq*K_eq)*u_plus");
+    BAD(q.K_Tv = 1e-300, "K_Tp/K_Tv");
+    BAD(q.K_st[0] = 1e6; q.st_int_max = 2.0, "K_st*st_int_max");
+    BAD(q.torque_scale = 1e308, "torque_scale");
+    BAD(q.K_Tp = 1e300, "K_Tp");
+    BAD(q.u_jl = 1e300, "u_jl");
+    /* 0 used to mean an unbounded super-twisting integral, undocumented */
+    BAD(q.st_int_max = 0.0, "st_int_max");
+    print_message("%d overflowing products and bounds rejected\n", checked);
+}
+
+static void test_overflowing_products_init(void **st)
+{
+    static hpfc_ctrl c;
+    hpfc_chain chain;
+    hpfc_params q;
+    const char *f = NULL;
+    (void)st;
+    /* hpfc_init refuses them too */
+    assert_int_equal(hpfc_robot_sawyer(&chain), HPFC_OK);
+    hpfc_params_default(&q);
+    q.Ks_xy = 1e-308;
+    assert_int_equal(hpfc_init(&c, &chain, &q, &f), HPFC_E_PARAM);
+    assert_string_equal(f, "W_in/Ks_xy*u_plus");
+    /* gains far beyond any tuning but below the bound still pass */
+    hpfc_params_default(&q);
+    q.u_plus = 1000.0;
+    q.K_Tp = 1e5;
+    assert_int_equal(hpfc_params_validate(&q, 7, &f), HPFC_OK);
+    q.W_in = HPFC_GAIN_MAX * q.Ks_xy / q.u_plus;
+    assert_int_equal(hpfc_params_validate(&q, 7, &f), HPFC_OK);
+    q.W_in *= 1.0 + 1e-12;
+    assert_int_equal(hpfc_params_validate(&q, 7, &f), HPFC_E_PARAM);
+    assert_string_equal(f, "W_in/Ks_xy*u_plus");
+}
+
+/* The parameters that must agree with the arm: checked by hpfc_init and
+ * hpfc_set_params, which know it. */
+static void test_params_against_chain(void **st)
+{
+    static hpfc_ctrl c;
+    hpfc_chain sawyer, panda;
+    hpfc_params q;
+    const char *f = NULL;
+    int i;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&sawyer), HPFC_OK);
+    assert_int_equal(hpfc_robot_panda(&panda), HPFC_OK);
+    hpfc_params_default(&q);
+    assert_int_equal(hpfc_params_validate_chain(&q, &sawyer, &f), HPFC_OK);
+    assert_null(f);
+    assert_int_equal(hpfc_init(&c, &sawyer, &q, &f), HPFC_OK);
+    /* the Sawyer's home is outside the Panda's joints 4 and 7 */
+    assert_int_equal(hpfc_init(&c, &panda, &q, &f), HPFC_E_PARAM);
+    assert_string_equal(f, "q0");
+    assert_int_equal(c.ready, 0);
+    /* soft limits that cross: every step was a rank loss */
+    q.jl_margin = 4.0;
+    assert_int_equal(hpfc_init(&c, &sawyer, &q, &f), HPFC_E_PARAM);
+    assert_string_equal(f, "jl_margin");
+    /* a home inside the hard limits but within jl_margin of one */
+    hpfc_params_default(&q);
+    q.q0[0] = sawyer.joint[0].upper - 0.5 * q.jl_margin;
+    assert_int_equal(hpfc_init(&c, &sawyer, &q, &f), HPFC_E_PARAM);
+    assert_string_equal(f, "q0");
+    /* the Panda with a home of its own */
+    hpfc_params_default(&q);
+    for (i = 0; i < 7; ++i) q.q0[i] = 0.5 * (panda.joint[i].lower + panda.joint[i].upper);
+    assert_int_equal(hpfc_init(&c, &panda, &q, &f), HPFC_OK);
+    /* hpfc_set_params checks against the arm it runs */
+    hpfc_params_default(&q);
+    assert_int_equal(hpfc_set_params(&c, &q, &f), HPFC_E_PARAM);
+    assert_string_equal(f, "q0");
+    /* a 6-joint arm has no level 3: its q0 is not used, not checked */
+    {
+        hpfc_chain six = sawyer;
+        six.n = 6;
+        six.ready = 0;
+        assert_int_equal(hpfc_chain_init(&six), HPFC_OK);
+        hpfc_params_default(&q);
+        q.q0[0] = 100.0;
+        assert_int_equal(hpfc_params_validate_chain(&q, &six, &f), HPFC_OK);
+        six.ready = 0;
+        assert_int_equal(hpfc_params_validate_chain(&q, &six, &f), HPFC_E_NOT_INIT);
+    }
+    assert_int_equal(hpfc_params_validate_chain(NULL, &sawyer, &f), HPFC_E_NULL);
+    assert_int_equal(hpfc_params_validate_chain(&q, NULL, &f), HPFC_E_NULL);
+}
+
 static void test_status_strings(void **st)
 {
     int i;
@@ -126,6 +227,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_table2),
         cmocka_unit_test(test_each_bad_field),
+        cmocka_unit_test(test_overflowing_products),
+        cmocka_unit_test(test_overflowing_products_init),
+        cmocka_unit_test(test_params_against_chain),
         cmocka_unit_test(test_status_strings),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -697,6 +697,8 @@ int main(int argc, char **argv)
         return EXIT_INPUT;
     }
     hpfc_params_default(&r.params);
+    /* the arm's own home unless the parameters name another: Table 2's is the Sawyer's */
+    (void)hpfc_robot_home_by_name(cl.robot, r.params.q0);
     if (apply_params(argc, argv, &r.params, r.chain.n) != 0) return EXIT_INPUT;
     if (hpfc_params_file_check(&r.params, r.chain.n, err, sizeof err) != 0) {
         fprintf(stderr, PROG ": %s\n", err);

@@ -420,7 +420,10 @@ int wcet_classes(const hpfc_input *run, int nrun, wcet_class *cls, int max, cons
         if (c == NULL) goto fail;
         c->panda = 1;
         c->expect = HPFC_E_RANK_LOSS;
-        for (j = 0; j < HPFC_MAX_DOF; ++j) c->p.q0[j] = 0.0;
+        /* level 1 stops every step, so the home is never used: any inside the Panda's
+         * soft limits (hpfc_init checks it) */
+        for (j = 0; j < panda.n; ++j)
+            c->p.q0[j] = 0.5 * (panda.joint[j].lower + panda.joint[j].upper);
         for (i = 0; i < SYNTH_COUNT; ++i) {
             double q[HPFC_MAX_DOF] = {0};
             q[0] = rnd_range(&rs, -1.0, 1.0);
