@@ -43,8 +43,24 @@ hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
         for (i = 0; i < 6; ++i) out[i] = 0.0;
         return HPFC_E_NONFINITE;
     }
+    /* A negative mass would add the tool's weight instead of removing it; beyond the
+     * bounds no tool on a force-controlled arm is meant. */
+    if (!(p->mass >= 0.0 && p->mass <= HPFC_PAYLOAD_MASS_MAX) ||
+        !(fabs(p->com[0]) <= HPFC_PAYLOAD_COM_MAX && fabs(p->com[1]) <= HPFC_PAYLOAD_COM_MAX &&
+          fabs(p->com[2]) <= HPFC_PAYLOAD_COM_MAX) ||
+        !(fabs(g_s[0]) <= HPFC_PAYLOAD_G_MAX && fabs(g_s[1]) <= HPFC_PAYLOAD_G_MAX &&
+          fabs(g_s[2]) <= HPFC_PAYLOAD_G_MAX)) {
+        for (i = 0; i < 6; ++i) out[i] = 0.0;
+        return HPFC_E_RANGE;
+    }
     hpfc_payload_weight(p, g_s, w);
-    for (i = 0; i < 6; ++i) out[i] = raw[i] - p->bias[i] - w[i];
+    for (i = 0; i < 6; ++i) w[i] = raw[i] - p->bias[i] - w[i];
+    /* a reading near DBL_MAX minus a negative bias still overflows */
+    if (!finite_n(w, 6)) {
+        for (i = 0; i < 6; ++i) out[i] = 0.0;
+        return HPFC_E_RANGE;
+    }
+    for (i = 0; i < 6; ++i) out[i] = w[i];
     return HPFC_OK;
 }
 

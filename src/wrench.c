@@ -37,6 +37,8 @@ hpfc_status hpfc_wrench_to_tcp(const hpfc_sensor_mount *m, const double raw[6],
             if (!isfinite(m->R_ts[i][j])) return HPFC_E_NONFINITE;
     }
     if (!(m->sign == 1.0 || m->sign == -1.0)) return HPFC_E_RANGE;
+    /* A mirrored or sheared R_ts would turn a push into a pull on some axis. */
+    if (!hpfc_rot_is_proper((const double(*)[3])m->R_ts, HPFC_MOUNT_ROT_TOL)) return HPFC_E_RANGE;
     for (i = 0; i < 3; ++i) {
         F[i] = m->sign * (raw[i] - m->bias[i]);
         T[i] = m->sign * (raw[3 + i] - m->bias[3 + i]);
@@ -49,6 +51,13 @@ hpfc_status hpfc_wrench_to_tcp(const hpfc_sensor_mount *m, const double raw[6],
         out[i] = m->R_ts[i][0] * F[0] + m->R_ts[i][1] * F[1] + m->R_ts[i][2] * F[2];
         out[3 + i] = m->R_ts[i][0] * T[0] + m->R_ts[i][1] * T[1] + m->R_ts[i][2] * T[2];
     }
+    /* Finite inputs can still overflow (a reading near DBL_MAX minus a negative bias,
+     * a huge lever): an infinite wrench is no measurement. */
+    for (i = 0; i < 6; ++i)
+        if (!isfinite(out[i])) {
+            for (j = 0; j < 6; ++j) out[j] = 0.0;
+            return HPFC_E_RANGE;
+        }
     return HPFC_OK;
 }
 

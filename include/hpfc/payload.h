@@ -23,9 +23,18 @@ typedef struct {
  *  F = m g_s, T = com x F. */
 void hpfc_payload_weight(const hpfc_payload *p, const double g_s[3], double w[6]);
 
+/** Plausibility bounds of hpfc_payload_compensate: the heaviest tool, kg (a heavy-duty
+ *  arm's payload), the farthest centre of mass from the sensor, m, and the largest
+ *  component of gravity in the sensor frame, m/s^2 (about 10 g). */
+#define HPFC_PAYLOAD_MASS_MAX 2000.0
+#define HPFC_PAYLOAD_COM_MAX 10.0
+#define HPFC_PAYLOAD_G_MAX 100.0
+
 /** out = raw - bias - weight(g_s): the reading as if the tool were weightless and the
- *  sensor unbiased (out may alias raw). HPFC_E_NONFINITE on NaN/Inf in any input (out
- *  zeroed). */
+ *  sensor unbiased (out may alias raw). HPFC_E_NONFINITE on NaN/Inf in any input;
+ *  HPFC_E_RANGE for a mass outside [0, HPFC_PAYLOAD_MASS_MAX], a centre of mass or a
+ *  gravity component beyond its bound, or finite inputs whose result overflows. out is
+ *  zeroed on every error. */
 hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
                                     const double raw[6], double out[6]);
 

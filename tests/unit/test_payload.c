@@ -103,6 +103,38 @@ static void test_ill_posed_and_bad_input(void **st)
     assert_int_equal(hpfc_payload_compensate(NULL, g, raw, raw), HPFC_E_NULL);
 }
 
+/* Masses and centres of mass no tool has, and results that overflow: refused with a
+ * zero output (before: a negative mass added the weight, 1e308 kg gave infinities). */
+static void test_implausible_payload(void **st)
+{
+    hpfc_payload p = truth;
+    double raw[6] = {1, 2, 3, 0.1, 0.2, 0.3}, out[6], g[3] = {0, 0, -9.81};
+    int i;
+    (void)st;
+    p.mass = -0.5;
+    assert_int_equal(hpfc_payload_compensate(&p, g, raw, out), HPFC_E_RANGE);
+    for (i = 0; i < 6; ++i) assert_true(out[i] == 0.0);
+    p.mass = 1e308;
+    assert_int_equal(hpfc_payload_compensate(&p, g, raw, out), HPFC_E_RANGE);
+    p.mass = HPFC_PAYLOAD_MASS_MAX;
+    assert_int_equal(hpfc_payload_compensate(&p, g, raw, out), HPFC_OK);
+    p = truth;
+    p.com[1] = 1e200;
+    assert_int_equal(hpfc_payload_compensate(&p, g, raw, out), HPFC_E_RANGE);
+    p = truth;
+    g[2] = -1e300;
+    assert_int_equal(hpfc_payload_compensate(&p, g, raw, out), HPFC_E_RANGE);
+    g[2] = -9.81;
+    raw[0] = 1e308;
+    p.bias[0] = -1e308;
+    assert_int_equal(hpfc_payload_compensate(&p, g, raw, raw), HPFC_E_RANGE);
+    for (i = 0; i < 6; ++i) assert_true(raw[i] == 0.0); /* aliased output cleared too */
+    p = truth;
+    p.mass = 0.0; /* no tool is a tool */
+    raw[0] = 1.0;
+    assert_int_equal(hpfc_payload_compensate(&p, g, raw, out), HPFC_OK);
+}
+
 /* compensate_at = gravity from the chain's kinematics + compensate, exactly */
 static void test_compensate_at(void **st)
 {
@@ -131,6 +163,7 @@ int main(void)
         cmocka_unit_test(test_identify_and_compensate),
         cmocka_unit_test(test_ill_posed_and_bad_input),
         cmocka_unit_test(test_compensate_at),
+        cmocka_unit_test(test_implausible_payload),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

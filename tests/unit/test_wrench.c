@@ -132,6 +132,39 @@ static void test_bad_input(void **st)
     }
 }
 
+/* Finite inputs whose wrench overflows, and mounts whose rotation is not one: refused
+ * with a zero output (before: HPFC_OK and an infinite or mirrored wrench). */
+static void test_overflow_and_improper_mount(void **st)
+{
+    hpfc_sensor_mount m;
+    double f[3], t[3], raw[6], out[6];
+    int i;
+    (void)st;
+    make_case(&m, f, t, raw);
+    raw[0] = 1e308;
+    m.bias[0] = -1e308;
+    assert_int_equal(hpfc_wrench_to_tcp(&m, raw, out), HPFC_E_RANGE);
+    for (i = 0; i < 6; ++i) assert_true(out[i] == 0.0);
+    make_case(&m, f, t, raw);
+    m.r_s[2] = 1e10; /* the lever overflows the moment */
+    raw[1] = 1e299;
+    assert_int_equal(hpfc_wrench_to_tcp(&m, raw, out), HPFC_E_RANGE);
+    for (i = 0; i < 6; ++i) assert_true(out[i] == 0.0);
+    /* a reflection: orthonormal, det -1 */
+    make_case(&m, f, t, raw);
+    for (i = 0; i < 3; ++i) m.R_ts[i][1] = -m.R_ts[i][1];
+    assert_int_equal(hpfc_wrench_to_tcp(&m, raw, out), HPFC_E_RANGE);
+    for (i = 0; i < 6; ++i) assert_true(out[i] == 0.0);
+    /* a scaled rotation */
+    make_case(&m, f, t, raw);
+    for (i = 0; i < 3; ++i) m.R_ts[0][i] *= 2.0;
+    assert_int_equal(hpfc_wrench_to_tcp(&m, raw, out), HPFC_E_RANGE);
+    /* round-off in a rotation read from a file is fine */
+    make_case(&m, f, t, raw);
+    m.R_ts[0][0] += 1e-9;
+    assert_int_equal(hpfc_wrench_to_tcp(&m, raw, out), HPFC_OK);
+}
+
 static void test_lowpass(void **st)
 {
     double y[6] = {0}, x[6] = {1, 1, 1, 1, 1, 1};
@@ -154,6 +187,7 @@ int main(void)
         cmocka_unit_test(test_random_mounts),
         cmocka_unit_test(test_pressing_gives_positive_fz),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_overflow_and_improper_mount),
         cmocka_unit_test(test_lowpass),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
