@@ -55,6 +55,8 @@ typedef struct {
     uint64_t wrench_lost, wrench_dup_or_old, joint_lost, joint_dup_or_old;
     uint64_t rejected;             /**< malformed or foreign messages dropped */
     uint64_t device_faults;
+    uint64_t unrequested_bias;     /**< the sensor re-zeroed without being asked (another
+                                        host's bias command): reported as a device fault */
 } hpfc_port_stats;
 
 typedef enum { HPFC_CMD_VELOCITY = 0, HPFC_CMD_POSITION = 1 } hpfc_cmd_kind;

@@ -202,6 +202,49 @@ int hpfc_rdt_status_healthy(uint32_t status)
     return status == 0u;
 }
 
+void hpfc_rdt_bias_guard_default(hpfc_rdt_bias_guard *g)
+{
+    if (!g) return;
+    g->zero_F = HPFC_RDT_BIAS_ZERO_F;
+    g->zero_T = HPFC_RDT_BIAS_ZERO_T;
+    g->step_F = HPFC_RDT_BIAS_STEP_F;
+    g->step_T = HPFC_RDT_BIAS_STEP_T;
+    g->max_records = HPFC_RDT_BIAS_RECORDS;
+}
+
+static int band_ok(double zero, double step)
+{
+    return isfinite(zero) && isfinite(step) && zero >= 0.0 && step > zero;
+}
+
+int hpfc_rdt_bias_guard_check(const hpfc_rdt_bias_guard *g)
+{
+    if (!g) return HPFC_RDT_E_ARG;
+    if (g->max_records == 0u) return HPFC_RDT_OK;
+    return band_ok(g->zero_F, g->step_F) && band_ok(g->zero_T, g->step_T) ? HPFC_RDT_OK
+                                                                         : HPFC_RDT_E_ARG;
+}
+
+int hpfc_rdt_bias_signature(const hpfc_rdt_bias_guard *g, const hpfc_rdt_scale *s,
+                            const int32_t before[6], const int32_t after[6],
+                            uint32_t records_apart)
+{
+    double wb[6], wa[6];
+    int i, off = 0;
+    if (!g || !before || !after || g->max_records == 0u || records_apart < 1u ||
+        records_apart > g->max_records || hpfc_rdt_bias_guard_check(g) != HPFC_RDT_OK ||
+        hpfc_rdt_counts_to_wrench(s, before, wb) != HPFC_RDT_OK ||
+        hpfc_rdt_counts_to_wrench(s, after, wa) != HPFC_RDT_OK)
+        return 0;
+    for (i = 0; i < 6; ++i) {
+        const double zero = i < 3 ? g->zero_F : g->zero_T;
+        const double step = i < 3 ? g->step_F : g->step_T;
+        if (!(fabs(wa[i]) <= zero)) return 0;
+        if (fabs(wb[i]) >= step) off = 1;
+    }
+    return off;
+}
+
 int32_t hpfc_rdt_seq_diff(uint32_t a, uint32_t b)
 {
     return u32_to_i32(a - b);

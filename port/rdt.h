@@ -95,6 +95,36 @@ int hpfc_rdt_wrench_to_counts(const hpfc_rdt_scale *s, const double w[6],
 /** 1 when the status word says the reading is valid (status == 0), else 0. */
 int hpfc_rdt_status_healthy(uint32_t status);
 
+/** The signature of a bias (0x0042) in the stream: the sensor takes its current load as
+ *  zero, so a reading some axis of which was at least step_F / step_T away from zero
+ *  is followed, a record or a few later, by one within zero_F / zero_T of zero on all
+ *  six axes. Contact does not do that: lifting off takes tens of records, an impact
+ *  raises forces, and a tool's weight, friction and moments do not vanish together.
+ *  The client compares each record with the one before it (docs/rdt.md, "Bias"). */
+typedef struct {
+    double zero_F, zero_T;      /**< N, N m: every axis within these reads as zeroed */
+    double step_F, step_T;      /**< N, N m: some axis at least this far off zero before */
+    uint32_t max_records;       /**< records apart at most (1: consecutive only); 0: off */
+} hpfc_rdt_bias_guard;
+
+/** Defaults: zeroed within 0.5 N and 0.025 N m (about 15 times a Nano25's noise, a few
+ *  of its counts), from at least 2 N or 0.1 N m, over at most 4 records. */
+#define HPFC_RDT_BIAS_ZERO_F 0.5
+#define HPFC_RDT_BIAS_ZERO_T 0.025
+#define HPFC_RDT_BIAS_STEP_F 2.0
+#define HPFC_RDT_BIAS_STEP_T 0.1
+#define HPFC_RDT_BIAS_RECORDS 4u
+
+void hpfc_rdt_bias_guard_default(hpfc_rdt_bias_guard *g);
+/** HPFC_RDT_OK when off (max_records 0) or when every band is finite and >= 0 and each
+ *  step exceeds its zero band (else a reading could be both), else HPFC_RDT_E_ARG. */
+int hpfc_rdt_bias_guard_check(const hpfc_rdt_bias_guard *g);
+/** 1 when after, records_apart records after before (>= 1), has the signature of a
+ *  bias under g; 0 otherwise, also for a guard that is off or a bad argument. */
+int hpfc_rdt_bias_signature(const hpfc_rdt_bias_guard *g, const hpfc_rdt_scale *s,
+                            const int32_t before[6], const int32_t after[6],
+                            uint32_t records_apart);
+
 /** Signed 32-bit difference a - b, portable (no implementation-defined conversion):
  *  1 for the next record across the wrap, negative for an older one. */
 int32_t hpfc_rdt_seq_diff(uint32_t a, uint32_t b);

@@ -51,6 +51,8 @@ void hpfc_rdt_client_config_default(hpfc_rdt_client_config *cfg)
     cfg->max_gap = HPFC_RDT_DEFAULT_MAX_GAP;
     cfg->resync_after = HPFC_RDT_DEFAULT_RESYNC;
     cfg->max_drain = 64u;
+    hpfc_rdt_bias_guard_default(&cfg->bias_guard);
+    cfg->bias_grace_ns = 1000000000u;
 }
 
 int hpfc_rdt_client_open(hpfc_rdt_client *c, const hpfc_rdt_client_config *cfg,
@@ -72,6 +74,10 @@ int hpfc_rdt_client_open(hpfc_rdt_client *c, const hpfc_rdt_client_config *cfg,
         cfg->max_drain < 1u || cfg->sensor_port == 0u) {
         set_err(c, "start_tries, start_interval_ns, timeout_ns, max_drain, sensor_port "
                    "must be > 0");
+        return HPFC_PORT_E_ARG;
+    }
+    if (hpfc_rdt_bias_guard_check(&cfg->bias_guard) != HPFC_RDT_OK) {
+        set_err(c, "bias_guard: bands finite and >= 0, each step above its zero band");
         return HPFC_PORT_E_ARG;
     }
     memset(&sensor, 0, sizeof sensor);
@@ -163,6 +169,7 @@ int hpfc_rdt_client_start(hpfc_rdt_client *c)
         if (recv(c->fd, buf, sizeof buf, 0) < 0 && errno != EINTR) break;
     hpfc_rdt_seq_reset(&c->seq);
     c->have_record = 0;
+    c->bias_alarm = 0;                   /* a new stream, a new zero to watch */
     c->tries_sent = 0;
     r = send_cmd(c, c->cfg.buffered ? (uint16_t)HPFC_RDT_CMD_START_BUFFERED
                                     : (uint16_t)HPFC_RDT_CMD_START_REALTIME);
@@ -184,16 +191,44 @@ int hpfc_rdt_client_stop(hpfc_rdt_client *c)
 
 int hpfc_rdt_client_bias(hpfc_rdt_client *c)
 {
+    int r;
     if (!is_open(c)) return HPFC_PORT_E_STATE;
-    return send_cmd(c, (uint16_t)HPFC_RDT_CMD_BIAS);
+    r = send_cmd(c, (uint16_t)HPFC_RDT_CMD_BIAS);
+    c->bias_req_ns = c->now_ns();
+    c->bias_pending = 1;
+    c->bias_alarm = 0;
+    return r;
+}
+
+/* A record that zeroes the reading of the one before (rdt.h's signature) is our own
+ * bias when one is pending, else somebody else's: the zero has moved by the load of the
+ * moment, and every sample after it is wrong by that much, so they are all unhealthy. */
+static void watch_bias(hpfc_rdt_client *c, const hpfc_rdt_record *rec, uint32_t apart,
+                       uint64_t now)
+{
+    if (c->bias_pending && elapsed(now, c->bias_req_ns) > c->cfg.bias_grace_ns)
+        c->bias_pending = 0;
+    if (!hpfc_rdt_bias_signature(&c->cfg.bias_guard, &c->cfg.scale, c->last.counts,
+                                 rec->counts, apart))
+        return;
+    if (c->bias_pending) {
+        c->bias_pending = 0;
+        c->biases_seen++;
+        return;
+    }
+    if (!c->bias_alarm) c->stats->device_faults++;
+    c->bias_alarm = 1;
+    c->stats->unrequested_bias++;
+    set_err(c, "sensor re-zeroed without a bias request (a bias command from another host?)");
 }
 
 /* Runs one record through the tracker; 1 if it became the newest. */
-static int take_record(hpfc_rdt_client *c, const hpfc_rdt_record *rec)
+static int take_record(hpfc_rdt_client *c, const hpfc_rdt_record *rec, uint64_t now)
 {
     uint32_t lost = 0;
     int was_healthy;
-    switch (hpfc_rdt_seq_track(&c->seq, rec->rdt_sequence, &lost)) {
+    hpfc_rdt_seq_class k = hpfc_rdt_seq_track(&c->seq, rec->rdt_sequence, &lost);
+    switch (k) {
     case HPFC_RDT_SEQ_OLD:
         c->stats->wrench_dup_or_old++;
         return 0;
@@ -211,6 +246,8 @@ static int take_record(hpfc_rdt_client *c, const hpfc_rdt_record *rec)
     }
     c->stats->wrench_lost += lost;
     c->stats->wrench_msgs++;
+    if (c->have_record && (k == HPFC_RDT_SEQ_NEXT || k == HPFC_RDT_SEQ_GAP))
+        watch_bias(c, rec, lost + 1u, now);
     /* A fault is counted when it begins, not once per record while it lasts. */
     was_healthy = !c->have_record || hpfc_rdt_status_healthy(c->last.status);
     if (was_healthy && !hpfc_rdt_status_healthy(rec->status)) c->stats->device_faults++;
@@ -220,7 +257,7 @@ static int take_record(hpfc_rdt_client *c, const hpfc_rdt_record *rec)
 }
 
 /* One datagram from the sensor's address: 1 if it brought a newer record. */
-static int take_datagram(hpfc_rdt_client *c, const uint8_t *buf, size_t len)
+static int take_datagram(hpfc_rdt_client *c, const uint8_t *buf, size_t len, uint64_t now)
 {
     hpfc_rdt_record rec;
     if (c->cfg.buffered) {
@@ -233,7 +270,7 @@ static int take_datagram(hpfc_rdt_client *c, const uint8_t *buf, size_t len)
         for (i = 0; i < n; ++i) {
             (void)hpfc_rdt_parse_record(buf + i * HPFC_RDT_RECORD_LEN, HPFC_RDT_RECORD_LEN,
                                         &rec);
-            got |= take_record(c, &rec);
+            got |= take_record(c, &rec, now);
         }
         return got;
     }
@@ -241,7 +278,7 @@ static int take_datagram(hpfc_rdt_client *c, const uint8_t *buf, size_t len)
         c->stats->rejected++;
         return 0;
     }
-    return take_record(c, &rec);
+    return take_record(c, &rec, now);
 }
 
 static void fill_sample(const hpfc_rdt_client *c, uint64_t now, hpfc_port_wrench *out)
@@ -251,7 +288,7 @@ static void fill_sample(const hpfc_rdt_client *c, uint64_t now, hpfc_port_wrench
     out->seq = c->last.rdt_sequence;
     (void)hpfc_rdt_counts_to_wrench(&c->cfg.scale, c->last.counts, out->w);
     out->status = c->last.status;
-    out->healthy = hpfc_rdt_status_healthy(c->last.status);
+    out->healthy = hpfc_rdt_status_healthy(c->last.status) && !c->bias_alarm;
 }
 
 int hpfc_rdt_client_read_at(hpfc_rdt_client *c, uint64_t now_ns, hpfc_port_wrench *out)
@@ -279,7 +316,7 @@ int hpfc_rdt_client_read_at(hpfc_rdt_client *c, uint64_t now_ns, hpfc_port_wrenc
             c->stats->rejected++;
             continue;
         }
-        got |= take_datagram(c, buf, (size_t)n);
+        got |= take_datagram(c, buf, (size_t)n, now_ns);
     }
     if (c->state == HPFC_RDT_CLIENT_IDLE) return HPFC_PORT_E_STATE;
     if (got) {
@@ -364,7 +401,8 @@ int hpfc_rdt_client_health(const hpfc_rdt_client *c, uint32_t *status)
     if (!is_open(c)) return HPFC_PORT_E_STATE;
     if (!c->have_record) return HPFC_PORT_NO_DATA;
     if (status) *status = c->last.status;
-    return hpfc_rdt_status_healthy(c->last.status) ? HPFC_PORT_OK : HPFC_PORT_E_DEVICE;
+    return hpfc_rdt_status_healthy(c->last.status) && !c->bias_alarm ? HPFC_PORT_OK
+                                                                     : HPFC_PORT_E_DEVICE;
 }
 
 const hpfc_rdt_record *hpfc_rdt_client_last(const hpfc_rdt_client *c)

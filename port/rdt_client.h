@@ -26,6 +26,12 @@ typedef struct {
     uint32_t resync_after;          /**< tracker restart chain (rdt.h); default 8 */
     uint32_t max_drain;             /**< datagrams handled per read at most (bounds a read's
                                          time under a flood); default 64 */
+    hpfc_rdt_bias_guard bias_guard; /**< a bias this client did not ask for (rdt.h): any
+                                         host can send 0x0042 to a Net F/T, and its zero
+                                         then silently moves by the load of the moment;
+                                         default on (hpfc_rdt_bias_guard_default) */
+    uint64_t bias_grace_ns;         /**< after hpfc_rdt_client_bias, the zeroing expected
+                                         within this long is ours; default 1 s */
 } hpfc_rdt_client_config;
 
 typedef enum {
@@ -55,6 +61,11 @@ typedef struct {
     uint64_t resyncs;               /**< tracker restarts (rdt.h HPFC_RDT_SEQ_RESYNC) */
     uint64_t foreign;               /**< datagrams from another address (also in rejected) */
     uint64_t commands_sent;         /**< requests sent: start, stop, bias */
+    uint64_t bias_req_ns;           /**< when our last bias request went out */
+    int bias_pending;               /**< 1: that request's zeroing not seen yet */
+    int bias_alarm;                 /**< 1: a zeroing nobody here asked for was seen: every
+                                         sample is unhealthy until the next start or bias */
+    uint64_t biases_seen;           /**< zeroings that answered our requests */
     char err[128];
 } hpfc_rdt_client;
 
@@ -82,6 +93,8 @@ int hpfc_rdt_client_start_wait(hpfc_rdt_client *c, hpfc_port_wrench *first);
 int hpfc_rdt_client_stop(hpfc_rdt_client *c);
 
 /** Sends software bias (0x0042): the sensor zeroes the current load. Any open state.
+ *  The zeroing that follows within bias_grace_ns is expected; it also clears an alarm
+ *  of the bias guard (the operator has re-zeroed deliberately).
  *  HPFC_PORT_OK, E_STATE, E_IO. */
 int hpfc_rdt_client_bias(hpfc_rdt_client *c);
 

@@ -297,6 +297,80 @@ static int udp_local(void)
     return fd;
 }
 
+/* ---- protocol: the bias signature ------------------------------------------------- */
+
+static void counts_of(const double w[6], int32_t c[6])
+{
+    assert_int_equal(hpfc_rdt_wrench_to_counts(&SCALE, w, c), HPFC_RDT_OK);
+}
+
+static int sig(const hpfc_rdt_bias_guard *g, const double a[6], const double b[6],
+               uint32_t apart)
+{
+    int32_t ca[6], cb[6];
+    counts_of(a, ca);
+    counts_of(b, cb);
+    return hpfc_rdt_bias_signature(g, &SCALE, ca, cb, apart);
+}
+
+static void test_bias_signature(void **st)
+{
+    hpfc_rdt_bias_guard g, bad;
+    const double press[6] = {3.0, -2.0, 15.0, 0.05, -0.02, 0.01};
+    const double zeroed[6] = {0.03, -0.05, 0.04, 0.001, -0.002, 0.0005};
+    const double light[6] = {0.3, -0.2, 1.5, 0.01, 0.0, 0.0};   /* below every step */
+    double w[6], prev[6];
+    int i, k;
+    (void)st;
+    hpfc_rdt_bias_guard_default(&g);
+    assert_int_equal(hpfc_rdt_bias_guard_check(&g), HPFC_RDT_OK);
+    assert_int_equal(sig(&g, press, zeroed, 1), 1);
+    assert_int_equal(sig(&g, press, zeroed, 4), 1);     /* three records lost between */
+    assert_int_equal(sig(&g, press, zeroed, 5), 0);     /* too far apart to tell */
+    assert_int_equal(sig(&g, press, zeroed, 0), 0);
+    assert_int_equal(sig(&g, light, zeroed, 1), 0);     /* a light load moves little */
+    assert_int_equal(sig(&g, zeroed, zeroed, 1), 0);    /* zero stays zero: free air */
+    /* a torque alone off zero before is enough */
+    for (i = 0; i < 6; ++i) w[i] = zeroed[i];
+    w[4] = 0.2;
+    assert_int_equal(sig(&g, w, zeroed, 1), 1);
+    /* one axis not zeroed: no bias (lift-off keeps the tool's weight and moments) */
+    for (i = 0; i < 6; ++i) w[i] = zeroed[i];
+    w[2] = 0.6;
+    assert_int_equal(sig(&g, press, w, 1), 0);
+    w[2] = 0.0;
+    w[5] = 0.03;
+    assert_int_equal(sig(&g, press, w, 1), 0);
+    /* a contact released over 30 records never jumps to zero within 4 */
+    for (i = 0; i < 6; ++i) prev[i] = press[i];
+    for (k = 1; k <= 30; ++k) {
+        for (i = 0; i < 6; ++i) w[i] = press[i] * (1.0 - k / 30.0) + zeroed[i] * (k / 30.0);
+        assert_int_equal(sig(&g, prev, w, 1), 0);
+        for (i = 0; i < 6; ++i) prev[i] = w[i];
+    }
+    /* off, and bad guards */
+    g.max_records = 0;
+    assert_int_equal(hpfc_rdt_bias_guard_check(&g), HPFC_RDT_OK);
+    assert_int_equal(sig(&g, press, zeroed, 1), 0);
+    hpfc_rdt_bias_guard_default(&bad);
+    bad.step_F = bad.zero_F;
+    assert_int_equal(hpfc_rdt_bias_guard_check(&bad), HPFC_RDT_E_ARG);
+    hpfc_rdt_bias_guard_default(&bad);
+    bad.zero_T = NAN;
+    assert_int_equal(hpfc_rdt_bias_guard_check(&bad), HPFC_RDT_E_ARG);
+    assert_int_equal(sig(&bad, press, zeroed, 1), 0);
+    bad.zero_T = -1.0;
+    assert_int_equal(hpfc_rdt_bias_guard_check(&bad), HPFC_RDT_E_ARG);
+    assert_int_equal(hpfc_rdt_bias_guard_check(NULL), HPFC_RDT_E_ARG);
+    hpfc_rdt_bias_guard_default(&g);
+    {
+        int32_t c[6] = {0};
+        assert_int_equal(hpfc_rdt_bias_signature(NULL, &SCALE, c, c, 1), 0);
+        assert_int_equal(hpfc_rdt_bias_signature(&g, NULL, c, c, 1), 0);
+        assert_int_equal(hpfc_rdt_bias_signature(&g, &SCALE, NULL, c, 1), 0);
+    }
+}
+
 static uint16_t port_of(int fd)
 {
     struct sockaddr_in a;
@@ -586,6 +660,88 @@ static void test_loop_bias(void **st)
     assert_true(w.w[0] == 0.0 && w.w[1] == 0.0 && w.w[2] == 1.0);
     assert_true(w.w[3] == 0.0 && w.w[4] == 0.5 && w.w[5] == 0.0);
     assert_int_equal(p.st.wrench_lost, 0);
+    pair_close(&p);
+}
+
+/* A bias the client did not send (another host's 0x0042, or one with our address
+ * spoofed: the sensor cannot tell): the zero has moved by the load of the moment, so
+ * from that record on every sample is unhealthy, until we start or bias again. Before,
+ * the shifted readings were delivered as healthy. */
+static void test_loop_unrequested_bias(void **st)
+{
+    pair p;
+    hpfc_rdt_server_config sc;
+    hpfc_rdt_client_config cc;
+    hpfc_port_wrench w;
+    uint8_t req[HPFC_RDT_REQUEST_LEN];
+    uint32_t status = 7;
+    (void)st;
+    server_cfg(&sc);
+    client_cfg(&cc);
+    pair_open(&p, &sc, &cc);
+    start_stream(&p);
+    assert_int_equal(sample_read(&p, 8, &w), HPFC_PORT_OK);
+    assert_int_equal(w.healthy, 1);
+    /* the spoofed request: from the client's own address and port */
+    assert_int_equal(hpfc_rdt_encode_request(HPFC_RDT_CMD_BIAS, 0, req), HPFC_RDT_OK);
+    send_to(hpfc_rdt_client_fd(&p.c), hpfc_rdt_server_port(&p.s), req, sizeof req);
+    assert_int_equal(serve(&p), HPFC_PORT_OK);
+    assert_int_equal(p.s.biases, 1);
+    assert_int_equal(sample_read(&p, 9, &w), HPFC_PORT_OK);
+    assert_true(fabs(w.w[2]) < 1e-6);                 /* the zeroed reading */
+    assert_int_equal(w.healthy, 0);
+    assert_int_equal(w.status, 0);                    /* the sensor itself says nothing */
+    assert_int_equal(hpfc_rdt_client_health(&p.c, &status), HPFC_PORT_E_DEVICE);
+    assert_int_equal(status, 0);
+    assert_int_equal(p.st.unrequested_bias, 1);
+    assert_int_equal(p.st.device_faults, 1);
+    /* it stays unhealthy while the load comes back: the zero is still wrong */
+    assert_int_equal(sample_read(&p, 10, &w), HPFC_PORT_OK);
+    assert_int_equal(w.healthy, 0);
+    /* a deliberate bias clears it, and its own zeroing is no alarm */
+    assert_int_equal(hpfc_rdt_client_bias(&p.c), HPFC_PORT_OK);
+    assert_int_equal(serve(&p), HPFC_PORT_OK);
+    assert_int_equal(sample_read(&p, 11, &w), HPFC_PORT_OK);
+    assert_int_equal(w.healthy, 1);
+    assert_int_equal(p.st.unrequested_bias, 1);
+    assert_int_equal(p.c.biases_seen, 0);             /* a zero load zeroes nothing */
+    pair_close(&p);
+}
+
+/* Our own bias is expected within bias_grace_ns; one seen later is not ours. */
+static void test_loop_bias_grace(void **st)
+{
+    pair p;
+    hpfc_rdt_server_config sc;
+    hpfc_rdt_client_config cc;
+    hpfc_port_wrench w;
+    uint8_t req[HPFC_RDT_REQUEST_LEN];
+    (void)st;
+    server_cfg(&sc);
+    client_cfg(&cc);
+    pair_open(&p, &sc, &cc);
+    start_stream(&p);
+    assert_int_equal(sample_read(&p, 8, &w), HPFC_PORT_OK);
+    assert_int_equal(hpfc_rdt_client_bias(&p.c), HPFC_PORT_OK);
+    assert_int_equal(serve(&p), HPFC_PORT_OK);
+    assert_int_equal(sample_read(&p, 9, &w), HPFC_PORT_OK);
+    assert_int_equal(w.healthy, 1);
+    assert_int_equal(p.c.biases_seen, 1);
+    /* the load returns (the server's bias taken back by hand), then a bias nobody here
+     * asked for, long after ours */
+    memset(p.s.bias, 0, sizeof p.s.bias);
+    assert_int_equal(sample_read(&p, 10, &w), HPFC_PORT_OK);
+    assert_int_equal(w.healthy, 1);
+    fake_now += 2000u * MS;
+    assert_int_equal(hpfc_rdt_encode_request(HPFC_RDT_CMD_BIAS, 0, req), HPFC_RDT_OK);
+    send_to(hpfc_rdt_client_fd(&p.c), hpfc_rdt_server_port(&p.s), req, sizeof req);
+    assert_int_equal(serve(&p), HPFC_PORT_OK);
+    assert_int_equal(sample_read(&p, 11, &w), HPFC_PORT_OK);
+    assert_int_equal(w.healthy, 0);
+    assert_int_equal(p.st.unrequested_bias, 1);
+    /* a new stream watches a new zero */
+    start_stream(&p);
+    assert_int_equal(p.c.bias_alarm, 0);
     pair_close(&p);
 }
 
@@ -1029,10 +1185,13 @@ int main(void)
         cmocka_unit_test(test_record_rejects),
         cmocka_unit_test(test_scale),
         cmocka_unit_test(test_seq_tracker),
+        cmocka_unit_test(test_bias_signature),
         cmocka_unit_test(test_loop_start_retries),
         cmocka_unit_test(test_loop_start_gives_up),
         cmocka_unit_test(test_loop_stream_1000),
         cmocka_unit_test(test_loop_bias),
+        cmocka_unit_test(test_loop_unrequested_bias),
+        cmocka_unit_test(test_loop_bias_grace),
         cmocka_unit_test(test_loop_stop),
         cmocka_unit_test(test_loop_drop_5pct),
         cmocka_unit_test(test_loop_dup_reorder),
