@@ -2,6 +2,7 @@
  * HPJ joints and an ATI RDT sensor), in the real-time loop with its watchdog, as on the
  * robot. The scenario file gives the controller parameters and the reference. Prints the
  * loop statistics and the run's metrics as JSON; exit 0 only for a completed run. */
+#include <arpa/inet.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -71,6 +72,8 @@ static void usage(FILE *f)
             "  --counts-per-rad X       drive units per rad and per rad/s (100000)\n"
             "  --robot ADDR[:PORT]      HPJ robot side (127.0.0.1:49200)\n"
             "  --sensor ADDR[:PORT]     ATI Net F/T RDT sensor (127.0.0.1:49152)\n"
+            "  --local ADDR             local address of both sockets (127.0.0.1 when the robot\n"
+            "                           and the sensor are on loopback, else any interface)\n"
             "  --cpf X --cpt X          the sensor's counts per N and per N m (1e6)\n"
             "  --duration S             run this long, then stop with a ramp (scenario run.duration)\n"
             "  --max-sensor-age-ms N    watchdog on the newest sensor sample (100)\n"
@@ -93,7 +96,7 @@ static void usage(FILE *f)
 typedef struct {
     char raddr[64], saddr[64];
     uint16_t rport, sport;
-    const char *port_kind, *can_if, *logpath;
+    const char *port_kind, *can_if, *logpath, *local;
     double cpf, cpt, duration, sens_age, joint_age, stop_time, streak, fifo, cpu, cpr;
     double frozen, sat_frac;
     double range[6];
@@ -118,6 +121,13 @@ static int range_list(const char *v, double out[6])
     return i == 6 ? 0 : -1;
 }
 
+/* 1 for an IPv4 address in 127.0.0.0/8 */
+static int is_loopback(const char *a)
+{
+    struct in_addr ia;
+    return inet_pton(AF_INET, a, &ia) == 1 && (ntohl(ia.s_addr) >> 24) == 127u;
+}
+
 static int on_flag(void *user, const char *a, const char *v, char *err, size_t errlen)
 {
     run_opts *o = user;
@@ -126,6 +136,11 @@ static int on_flag(void *user, const char *a, const char *v, char *err, size_t e
     if (!strcmp(a, "--lock")) { o->lock = 1; return 0; }
     if (!strcmp(a, "--robot")) return cli_addr_port(v, o->raddr, sizeof o->raddr, &o->rport);
     if (!strcmp(a, "--sensor")) return cli_addr_port(v, o->saddr, sizeof o->saddr, &o->sport);
+    if (!strcmp(a, "--local")) {
+        struct in_addr ia;
+        o->local = v;
+        return inet_pton(AF_INET, v, &ia) == 1 ? 0 : -1;
+    }
     if (!strcmp(a, "--port")) {
         o->port_kind = v;
         return strcmp(v, "udp") && strcmp(v, "socketcan") ? -1 : 0;
@@ -166,7 +181,7 @@ int main(int argc, char **argv)
     hpfc_rt_cfg cfg;
     metrics_result mr;
     char err[300];
-    run_opts o = {"127.0.0.1", "127.0.0.1", 49200, 49152, "udp", "can0", NULL,
+    run_opts o = {"127.0.0.1", "127.0.0.1", 49200, 49152, "udp", "can0", NULL, NULL,
                   1e6, 1e6, -1.0, 100, 100, 0.3, 5, 0, -1, 1e5,
                   (double)HPFC_RT_DEFAULT_MAX_FROZEN_NS * 1e-6, HPFC_RT_DEFAULT_SAT_FRAC,
                   {0, 0, 0, 0, 0, 0}, 0, 0};
@@ -177,6 +192,9 @@ int main(int argc, char **argv)
     rc = cli_parse(argc, argv, "hpfc-run", &sc, switches, on_flag, &o, usage);
     if (rc) return rc == 1 ? 0 : 2;
     if (o.duration < 0.0) o.duration = sc.duration;
+    /* Bound to loopback when both peers are there: no other host can reach the sockets
+     * (and the README's promise holds); a cell network needs the interface's address. */
+    if (!o.local && is_loopback(o.saddr) && is_loopback(o.raddr)) o.local = "127.0.0.1";
     if (hpfc_robot_sawyer(&chain) != HPFC_OK || hpfc_kin_fk(&chain, sc.q0, &tcp0) != HPFC_OK) return 3;
     if (hpfc_init(&ctrl, &chain, &sc.params, NULL) != HPFC_OK) return 2;
     (void)hpfc_sensor_mount_from_chain(&chain, &mount);
@@ -189,6 +207,8 @@ int main(int argc, char **argv)
 
     hpfc_port_udp_config_default(&uc);
     uc.sensor.sensor_addr = o.saddr;
+    uc.sensor.local_addr = o.local;
+    uc.joints.local_addr = o.local;
     uc.sensor.sensor_port = o.sport;
     uc.sensor.scale.counts_per_force = o.cpf;
     uc.sensor.scale.counts_per_torque = o.cpt;
@@ -255,11 +275,12 @@ int main(int argc, char **argv)
     hpfc_rt_stats_json(stdout, &L.stats);
     printf(",\"port\":{\"joint_msgs\":%llu,\"joint_lost\":%llu,\"joint_dup_or_old\":%llu,"
            "\"wrench_msgs\":%llu,\"wrench_lost\":%llu,\"wrench_dup_or_old\":%llu,\"rejected\":%llu,"
-           "\"cmds_sent\":%llu},",
+           "\"cmds_sent\":%llu,\"unrequested_bias\":%llu},",
            (unsigned long long)port.stats.joint_msgs, (unsigned long long)port.stats.joint_lost,
            (unsigned long long)port.stats.joint_dup_or_old, (unsigned long long)port.stats.wrench_msgs,
            (unsigned long long)port.stats.wrench_lost, (unsigned long long)port.stats.wrench_dup_or_old,
-           (unsigned long long)port.stats.rejected, (unsigned long long)port.stats.cmds_sent);
+           (unsigned long long)port.stats.rejected, (unsigned long long)port.stats.cmds_sent,
+           (unsigned long long)port.stats.unrequested_bias);
     printf("\"metrics\":{\"TEC\":%.6g,\"MCA\":%.6g,\"CCA\":%.6g,\"E_eq_z\":%.6g,\"E_eq_ab\":%.6g,"
            "\"ERT\":%.6g,\"max_F_xy\":%.6g,\"active_phases\":%d,\"t_settle\":%.6g,"
            "\"max_dFz_after\":%.6g,\"max_abs_cmd\":%.6g,\"nonfinite_cmds\":%ld}}\n",
