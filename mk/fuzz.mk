@@ -1,13 +1,14 @@
-# Fuzzing (included by the top Makefile; docs/fuzzing.md). Six libFuzzer harnesses in
+# Fuzzing (included by the top Makefile; docs/fuzzing.md). libFuzzer harnesses in
 # tests/fuzz/, one per parser: RDT records, the HPJ joint protocol, CAN frames into the
-# CiA 402 master and drive, scenario files, replay CSV, parameters files.
+# CiA 402 master and drive, scenario files, replay CSV, parameters files; and one for
+# the controller's own boundary (hpfc_init, hpfc_step).
 #   make fuzz                     each harness FUZZ_SECONDS (60) with clang, ASan, UBSan
 #   make fuzz FUZZ_SECONDS=300 FUZZ_JOBS=2 FUZZ_TARGETS='cia402 jproto'
 #   make fuzz-merge               new inputs of $(BUILD)/fuzz/new into the corpus (-merge=1)
 #   make fuzz-replay              the corpora through gcc builds of the harnesses (make test)
 #   make fuzz-corpus              regenerate the gen-* seeds of tests/fuzz/corpus/
 
-FUZZ_NAMES   := rdt jproto cia402 scenario csv params
+FUZZ_NAMES   := rdt jproto cia402 scenario csv params step
 FUZZ_TARGETS ?= $(FUZZ_NAMES)
 FUZZ_SECONDS ?= 60
 FUZZ_JOBS    ?= 1
@@ -34,6 +35,7 @@ fuzz_src_csv      := tools/replay/csv.c
 fuzz_src_params   := tools/replay/params_file.c tools/replay/csv.c $(SRC)
 fuzz_src_scenario := sim/app/scenario.c tools/replay/params_file.c tools/replay/csv.c \
                      sim/common/scene.c sim/common/sensor_model.c $(SRC)
+fuzz_src_step     := $(SRC)
 fuzz_obj_rdt      := $(PORT_LIB)
 fuzz_obj_jproto   := $(PORT_LIB)
 fuzz_obj_cia402   := $(PORT_LIB)
@@ -41,6 +43,7 @@ fuzz_obj_csv      := $(BUILD)/obj/tools/replay/csv.o
 fuzz_obj_params   := $(PFILE_OBJ) $(LIB)
 fuzz_obj_scenario := $(BUILD)/obj/sim/app/scenario.o $(PFILE_OBJ) \
                      $(BUILD)/obj/sim/common/scene.o $(BUILD)/obj/sim/common/sensor_model.o $(LIB)
+fuzz_obj_step     := $(LIB)
 
 FUZZ_BIN   := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_NAMES))
 FUZZ_RBIN  := $(patsubst %,$(FUZZ_REPLAY_DIR)/fuzz-replay-%,$(FUZZ_NAMES))
@@ -117,7 +120,8 @@ fuzz-coverage: deps-fuzz
 	  case $$n in \
 	    rdt) s="$(fuzz_src_rdt)";; jproto) s="$(fuzz_src_jproto)";; \
 	    cia402) s="$(fuzz_src_cia402)";; csv) s="$(fuzz_src_csv)";; \
-	    params) s="$(fuzz_src_params)";; scenario) s="$(fuzz_src_scenario)";; esac; \
+	    params) s="$(fuzz_src_params)";; scenario) s="$(fuzz_src_scenario)";; \
+	    step) s="$(fuzz_src_step)";; esac; \
 	  $(FUZZ_CC) $(FUZZ_INC) -std=c99 -D_POSIX_C_SOURCE=200809L -O0 -g \
 	    -fprofile-instr-generate -fcoverage-mapping tests/fuzz/fuzz_$$n.c tests/fuzz/replay_main.c \
 	    $$s -lm -o $(FUZZ_COV_DIR)/cov_$$n || exit 1; \

@@ -112,8 +112,9 @@ static hpfc_status check_ctx(const hpfc_ctrl *c)
 {
     const hpfc_params *p = &c->params;
     if (c->chain.n < 1 || c->chain.n > HPFC_MAX_DOF || !c->chain.ready) return HPFC_E_CHAIN;
-    if (!(p->Ts > 0.0 && p->Ts <= 1.0) || !(p->dt_min_ratio > 0.0 && p->dt_min_ratio <= 1.0) ||
-        !(p->dt_max_ratio >= 1.0 && p->dt_max_ratio < 1e6))
+    if (!(p->Ts >= HPFC_TS_MIN && p->Ts <= HPFC_TS_MAX) ||
+        !(p->dt_min_ratio > 0.0 && p->dt_min_ratio <= 1.0) ||
+        !(p->dt_max_ratio >= 1.0 && p->dt_max_ratio < HPFC_DT_RATIO_MAX))
         return HPFC_E_PARAM;
     return HPFC_OK;
 }

@@ -102,7 +102,7 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     if (bad_field) *bad_field = NULL;
     if (p == NULL) return HPFC_E_NULL;
     REQUIRE(n >= 1 && n <= HPFC_MAX_DOF, "n");
-    REQUIRE(pos_fin(p->Ts) && p->Ts <= 1.0, "Ts");
+    REQUIRE(p->Ts >= HPFC_TS_MIN && p->Ts <= HPFC_TS_MAX, "Ts");
     REQUIRE(nonneg_fin(p->wc_hz), "wc_hz");
     REQUIRE(pos_fin(p->torque_scale) && p->torque_scale <= HPFC_GAIN_MAX, "torque_scale");
     /* Unsigned: a negative value wraps above the count, and an enum's type may be
@@ -154,7 +154,8 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(fin(p->pinv_rtol) && p->pinv_rtol >= 1e-6 && p->pinv_rtol < 1.0, "pinv_rtol");
     REQUIRE(nonneg_fin(p->pinv_atol), "pinv_atol");
     REQUIRE(pos_fin(p->dt_min_ratio) && p->dt_min_ratio <= 1.0, "dt_min_ratio");
-    REQUIRE(fin(p->dt_max_ratio) && p->dt_max_ratio >= 1.0, "dt_max_ratio");
+    /* the bound hpfc_step checks again every period */
+    REQUIRE(p->dt_max_ratio >= 1.0 && p->dt_max_ratio < HPFC_DT_RATIO_MAX, "dt_max_ratio");
     REQUIRE(nonneg_fin(p->q_margin), "q_margin");
     REQUIRE(fin(p->qd_ratio) && p->qd_ratio >= 1.0, "qd_ratio");
     REQUIRE(pos_fin(p->F_contact_on), "F_contact_on");
@@ -162,10 +163,11 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(nonneg_fin(p->F_contact_off) && p->F_contact_off < p->F_contact_on,
             "F_contact_off");
     REQUIRE(nonneg_fin(p->t_contact_loss), "t_contact_loss");
-    REQUIRE(pos_fin(p->v_approach), "v_approach");
-    REQUIRE(pos_fin(p->a_approach), "a_approach");
+    /* speeds and an acceleration the contact targets multiply by gains */
+    REQUIRE(pos_fin(p->v_approach) && gain_ok(p->v_approach), "v_approach");
+    REQUIRE(pos_fin(p->a_approach) && gain_ok(p->a_approach), "a_approach");
     REQUIRE(pos_fin(p->approach_max), "approach_max");
-    REQUIRE(pos_fin(p->v_retract), "v_retract");
+    REQUIRE(pos_fin(p->v_retract) && gain_ok(p->v_retract), "v_retract");
     REQUIRE(nonneg_fin(p->retract_dist), "retract_dist");
     REQUIRE(nonneg_fin(p->jl_margin), "jl_margin");
     REQUIRE(pos_fin(p->K_jl) && gain_ok(p->K_jl), "K_jl");

@@ -117,6 +117,14 @@ void hpfc_params_default(hpfc_params *p);
  *  above any sensible tuning (Table 2's largest is 30), far below an overflow. */
 #define HPFC_GAIN_MAX 1e6
 
+/** Bounds of Ts, s: a period below a microsecond (a subnormal, a unit slip) would make
+ *  every backward difference overflow; above a second nothing is being controlled. */
+#define HPFC_TS_MIN 1e-6
+#define HPFC_TS_MAX 1.0
+
+/** dt_max_ratio must stay below this (a dt of a million periods is no clock). */
+#define HPFC_DT_RATIO_MAX 1e6
+
 /** Checks every field for an arm with n joints, and the products the step forms from
  *  them. Returns HPFC_OK, or HPFC_E_PARAM with *bad_field (may be NULL) pointing to the
  *  name of the first bad field, or of a product ("W_in/Ks_xy*u_plus"), HPFC_E_NULL on a

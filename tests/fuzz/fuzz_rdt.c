@@ -5,7 +5,9 @@
  * - a scale (two doubles of any bit pattern) and a record's counts: a scale the check
  *   accepts must give finite forces and torques that convert back to the same counts;
  * - a stream of sequence numbers run through the tracker, classified against the
- *   documented rules.
+ *   documented rules;
+ * - a bias guard (any bit patterns), a scale and two records' counts: the signature of
+ *   a bias the client did not ask for, against docs/rdt.md's rule written out here.
  * Input: [ctl] [rest...]; ctl bits 0..5 = buffered max records, bits 6..7 = tracker
  * sequence mode (raw u32 / small deltas). */
 #include "fuzz.h"
@@ -245,6 +247,58 @@ static void check_tracker(fuzz_in *in, int delta_mode)
     }
 }
 
+/* docs/rdt.md, "A bias nobody asked for": zeroed on all six axes after some axis was at
+ * least a step off zero, at most max_records records before; a guard is valid when off
+ * or when each zero band is finite and >= 0 and its step finite and above it. */
+static int oracle_guard_ok(const hpfc_rdt_bias_guard *g)
+{
+    if (g->max_records == 0u) return 1;
+    return isfinite(g->zero_F) && isfinite(g->step_F) && g->zero_F >= 0.0 &&
+           g->step_F > g->zero_F && isfinite(g->zero_T) && isfinite(g->step_T) &&
+           g->zero_T >= 0.0 && g->step_T > g->zero_T;
+}
+
+static void check_bias(fuzz_in *in)
+{
+    hpfc_rdt_bias_guard g;
+    hpfc_rdt_scale s;
+    int32_t before[6], after[6];
+    uint32_t apart;
+    int i, want, zeroed = 1, off = 0, sig;
+    g.zero_F = fuzz_u8(in) & 1u ? fuzz_double(in) : HPFC_RDT_BIAS_ZERO_F;
+    g.zero_T = fuzz_u8(in) & 1u ? fuzz_double(in) : HPFC_RDT_BIAS_ZERO_T;
+    g.step_F = fuzz_u8(in) & 1u ? fuzz_double(in) : HPFC_RDT_BIAS_STEP_F;
+    g.step_T = fuzz_u8(in) & 1u ? fuzz_double(in) : HPFC_RDT_BIAS_STEP_T;
+    g.max_records = fuzz_u8(in) % 8u;
+    apart = fuzz_u8(in) % 10u;
+    s.counts_per_force = fuzz_u8(in) & 1u ? fuzz_double(in) : 1e6;
+    s.counts_per_torque = fuzz_u8(in) & 1u ? fuzz_double(in) : 1e6;
+    for (i = 0; i < 6; ++i) {
+        /* small counts most of the time, so that zeroed readings are reached */
+        uint8_t k = fuzz_u8(in);
+        before[i] = k & 1u ? to_i32(fuzz_u32(in)) : (int32_t)(k >> 1) * 100000;
+        k = fuzz_u8(in);
+        after[i] = k & 1u ? to_i32(fuzz_u32(in)) : (int32_t)((int)(k >> 1) - 64) * 1000;
+    }
+    FUZZ_CHECK((hpfc_rdt_bias_guard_check(&g) == HPFC_RDT_OK) == oracle_guard_ok(&g));
+    sig = hpfc_rdt_bias_signature(&g, &s, before, after, apart);
+    FUZZ_CHECK(sig == 0 || sig == 1);
+    if (!oracle_guard_ok(&g) || g.max_records == 0u || apart < 1u || apart > g.max_records ||
+        hpfc_rdt_scale_check(&s) != HPFC_RDT_OK) {
+        FUZZ_CHECK(sig == 0);
+        return;
+    }
+    for (i = 0; i < 6; ++i) {
+        const double cpu = i < 3 ? s.counts_per_force : s.counts_per_torque;
+        const double zero = i < 3 ? g.zero_F : g.zero_T;
+        const double step = i < 3 ? g.step_F : g.step_T;
+        if (!(fabs((double)after[i] / cpu) <= zero)) zeroed = 0;
+        if (fabs((double)before[i] / cpu) >= step) off = 1;
+    }
+    want = zeroed && off;
+    FUZZ_CHECK(sig == want);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     fuzz_in in;
@@ -259,5 +313,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check_scale(&in);
     fuzz_in_init(&in, b, len);
     if (ctl & 0x80u) check_tracker(&in, (ctl & 0x40u) != 0);
+    fuzz_in_init(&in, b, len);
+    check_bias(&in);
     return 0;
 }

@@ -55,6 +55,7 @@ static void test_each_bad_field(void **st)
     BAD(q.Ts = 0.0, "Ts");
     BAD(q.Ts = NAN, "Ts");
     BAD(q.Ts = 2.0, "Ts");
+    BAD(q.Ts = 6.4e-322, "Ts"); /* a subnormal period: every difference overflowed */
     BAD(q.wc_hz = -1.0, "wc_hz");
     BAD(q.torque_scale = 0.0, "torque_scale");
     BAD(q.eq_mode = (hpfc_eq_mode)7, "eq_mode");
@@ -93,6 +94,10 @@ static void test_each_bad_field(void **st)
     BAD(q.pinv_atol = -1.0, "pinv_atol");
     BAD(q.dt_min_ratio = 0.0, "dt_min_ratio");
     BAD(q.dt_max_ratio = 0.5, "dt_max_ratio");
+    BAD(q.dt_max_ratio = 1e6, "dt_max_ratio");
+    BAD(q.v_approach = 1e300, "v_approach");
+    BAD(q.a_approach = 2e6, "a_approach");
+    BAD(q.v_retract = 1e7, "v_retract");
     BAD(q.q_margin = -0.1, "q_margin");
     BAD(q.qd_ratio = 0.5, "qd_ratio");
     print_message("%d bad parameter values rejected with their field names\n", checked);
