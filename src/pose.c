@@ -213,19 +213,13 @@ int hpfc_pose_is_finite(const hpfc_pose *T)
 
 int hpfc_rot_is_proper(const double R[3][3], double tol)
 {
-    double det, z = 0.0;
+    double det;
     int i, j;
     if (R == NULL) {
         return 0;
     }
-    for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            z += 0.0 * R[i][j]; /* NaN as soon as one entry is NaN or infinite */
-        }
-    }
-    if (!(z == 0.0)) {
-        return 0;
-    }
+    /* Negated comparisons: a NaN or an infinity in R makes a dot product or the
+     * determinant NaN or infinite, and fails them, with no separate finite check. */
     for (i = 0; i < 3; ++i) {
         for (j = i; j < 3; ++j) {
             const double d = R[0][i] * R[0][j] + R[1][i] * R[1][j] + R[2][i] * R[2][j]
