@@ -222,7 +222,7 @@ static void ref_derivatives(const hpfc_state *s, const hpfc_ref *ref, double dt,
 }
 
 /* Lines 6-10: constraint functions, commutation terms and the level-1 task. */
-static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
+static int level1_task(const hpfc_ctrl *c, hpfc_pending *s, const hpfc_input *in,
                        const double F[6], const double dF[6], const hpfc_contact_in *ci,
                        hpfc_output *out, hpfc_mat *A, double *b)
 {
@@ -382,11 +382,14 @@ static void filter_wrench(const hpfc_state *s, const hpfc_params *p, const hpfc_
     }
 }
 
-/* Line 21 on the candidate state: the values the next period differentiates against. */
-static void remember(hpfc_state *s, const hpfc_input *in, const double F[6],
-                     const double dref[6])
+/* The commit of a period known good: line 21 (the values the next period differentiates
+ * against) and what the period advanced on the side. */
+static void commit(hpfc_state *s, const hpfc_pending *pd, const hpfc_input *in,
+                   const double F[6], const double dref[6])
 {
     int i;
+    s->contact = pd->contact;
+    for (i = 0; i < 3; ++i) s->st_int[i] = pd->st_int[i];
     for (i = 0; i < 6; ++i) s->F_filt[i] = F[i];
     s->ref_prev = in->ref.pose;
     for (i = 0; i < 6; ++i) s->ref_twist_prev[i] = dref[i];
@@ -397,7 +400,8 @@ static void remember(hpfc_state *s, const hpfc_input *in, const double F[6],
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 {
     hpfc_work *w;
-    hpfc_state *s;
+    const hpfc_state *s;
+    hpfc_pending *pd;
     const hpfc_params *p;
     hpfc_nullspace ns;
     hpfc_pinv_tol tol;
@@ -420,9 +424,11 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     n = c->chain.n;
     tol.rtol = p->pinv_rtol;
     tol.atol = p->pinv_atol;
-    /* Everything below advances a copy; c->state changes only at a commit. */
-    w->next = c->state;
-    s = &w->next;
+    /* c->state changes only at a commit; until then the period advances copies. */
+    s = &c->state;
+    pd = &w->next;
+    pd->contact = s->contact;
+    for (i = 0; i < 3; ++i) pd->st_int[i] = s->st_int[i];
 
     filter_wrench(s, p, in, F, dF);
     for (i = 0; i < 6; ++i) out->wrench_f[i] = F[i];
@@ -440,13 +446,13 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     ci.tcp = &w->kin.tcp;
     ci.dt = in->dt;
     ci.first = !s->started;
-    out->events = hpfc_contact_update(&s->contact, p, &ci);
-    out->mode = s->contact.mode;
+    out->events = hpfc_contact_update(&pd->contact, p, &ci);
+    out->mode = pd->contact.mode;
     if (out->events & HPFC_EV_CONTACT)
-        for (i = 0; i < 3; ++i) s->st_int[i] = 0.0;
+        for (i = 0; i < 3; ++i) pd->st_int[i] = 0.0;
 
     /* Lines 7-10 and 15-16: level 1. */
-    rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A, b1);
+    rows1 = level1_task(c, pd, in, F, dF, &ci, out, &w->A, b1);
     out->rows1 = rows1;
     if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return finish(out, HPFC_E_RANGE);
     for (i = 0; i < n; ++i) qdd[i] = 0.0;
@@ -457,11 +463,10 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
                         HPFC_LEVEL_WHOLE);
     if (st != HPFC_OK) return finish(out, st);
     out->res[0] = residual(&w->A, b1, qdd);
-    /* Line 21. A rank loss, whose measurement was valid, still commits, so the next
-     * period's differences are consistent. */
-    remember(s, in, F, dref);
+    /* A rank loss, whose measurement was valid, still commits, so the next period's
+     * differences are consistent. */
     if (out->rank1 < rows1) {
-        c->state = *s;
+        commit(&c->state, pd, in, F, dref);
         return finish(out, HPFC_E_RANK_LOSS);
     }
 
@@ -507,7 +512,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     /* Validated parameters and checked inputs keep this finite; should anything still
      * overflow, the joints see zero and the state stays as it was. */
     if (!all_finite(qdd, n)) return finish(out, HPFC_E_RANGE);
-    c->state = *s;
+    commit(&c->state, pd, in, F, dref);
     if (out->limit_flags & (HPFC_LIM_LEVEL1 | HPFC_LIM_TCP_LEVEL1)) return finish(out, HPFC_E_LIMIT);
     for (i = 0; i < n; ++i) out->qdd_c[i] = qdd[i];
     c->state.steps++;

@@ -90,14 +90,20 @@ typedef struct {
     unsigned long steps;           /**< successful steps since init or reset */
 } hpfc_state;
 
+/** The parts of hpfc_state a period changes before it knows that it will succeed. */
+typedef struct {
+    hpfc_contact_state contact;
+    double st_int[3];
+} hpfc_pending;
+
 /** Scratch of one period; caller-owned so nothing lives on a hidden heap and its size
  *  is visible (sizeof). Contents are meaningful only inside hpfc_step. */
 typedef struct {
     hpfc_kin kin;
-    hpfc_state next;               /**< the state this period would leave: copied into
-                                        hpfc_ctrl.state only once the step is known good,
-                                        so an input whose products overflow leaves the
-                                        controller exactly as it was */
+    hpfc_pending next;             /**< this period's contact machine and integrals:
+                                        copied into hpfc_ctrl.state only once the step is
+                                        known good, so an input whose products overflow
+                                        leaves the controller exactly as it was */
     hpfc_mat A;                    /**< task matrix of the current level */
     hpfc_svd svd;                  /**< the current level's singular values, when computed */
     double b[HPFC_MAT_MAX];        /**< level 2's right-hand side */
