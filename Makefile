@@ -54,8 +54,10 @@ PORT_LIB  := $(BUILD)/libhpfc_port.a
 PORTT_SRC := $(wildcard tests/port/test_*.c)
 PORTT_BIN := $(patsubst tests/port/%.c,$(BUILD)/tests/port_%,$(PORTT_SRC))
 
-# The parameter-file reader is shared by hpfc-replay and hpfc-sim.
-PFILE_OBJ := $(BUILD)/obj/tools/replay/params_file.o $(BUILD)/obj/tools/replay/csv.o
+# The host layer of tools/replay is shared by hpfc-replay and the programs of sim/: the
+# parameter-file and CSV readers, and the JSON writer and output check (output.h).
+PFILE_OBJ := $(BUILD)/obj/tools/replay/params_file.o $(BUILD)/obj/tools/replay/csv.o \
+             $(BUILD)/obj/tools/replay/output.o
 SIMA_EXTRA := $(PFILE_OBJ)
 
 # Host tools that need only the library; hpfc-sim also needs the simulator packages.
@@ -135,7 +137,8 @@ $(BUILD)/tests/port_%: tests/port/%.c $(PORT_LIB) $(LIB) $(TSUP_OBJ) $(wildcard 
 
 $(BUILD)/tests/test_pinv: LDLIBS_EXTRA := $(LAPACK_LIBS)
 # The replay tool's parsers are host code outside the library; $(LIB) again after them.
-$(BUILD)/tests/test_replay_io: LDLIBS_EXTRA := tools/replay/csv.c tools/replay/params_file.c $(LIB) -lm
+$(BUILD)/tests/test_replay_io: LDLIBS_EXTRA := tools/replay/csv.c tools/replay/params_file.c \
+                                tools/replay/output.c $(LIB) -lm
 $(BUILD)/tests/test_replay_io: CPPFLAGS_CORE += -Itools/replay
 $(BUILD)/tests/test_replay_io: $(wildcard tools/replay/*.c tools/replay/*.h)
 $(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(wildcard tests/support/*.h sim/common/*.h)
@@ -155,9 +158,10 @@ $(BUILD)/hpfc-%: sim/hpfc_%.c $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $< $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(PORT_LIB) $(LIB) $(SIM_LIBS) -o $@
 
-$(BUILD)/hpfc-toy-demo: sim/toy_demo.c $(SIMC_OBJ) $(LIB)
+$(BUILD)/hpfc-toy-demo: sim/toy_demo.c $(SIMC_OBJ) $(BUILD)/obj/tools/replay/output.o $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common $(HOST_CFLAGS) $< $(SIMC_OBJ) $(LIB) -lm -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Itools/replay $(HOST_CFLAGS) $< $(SIMC_OBJ) \
+	  $(BUILD)/obj/tools/replay/output.o $(LIB) -lm -o $@
 
 tools: $(TOOLS)
 

@@ -1,6 +1,7 @@
-/* Unit tests of the host tools' input parsers, tools/replay/csv.c and params_file.c:
- * the strict number parser, cell splitting, line reading (limits, CRLF, NUL), and every
- * key form, error and atomicity rule of parameter assignments and files. */
+/* Unit tests of the host layer of tools/replay: the input parsers csv.c and
+ * params_file.c (the strict number parser, cell splitting, line reading (limits, CRLF,
+ * NUL, BOM), every key form, error and atomicity rule of parameter assignments and
+ * files) and output.c (JSON that stays valid for any value, the output check). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -12,7 +13,11 @@
 
 #include "hpfc/params.h"
 
+#include <math.h>
+#include <stdlib.h>
+
 #include "csv.h"
+#include "output.h"
 #include "params_file.h"
 
 /* ------------------------------------------------------------ csv_parse_double */
@@ -491,6 +496,108 @@ static void test_file_load_and_check(void **state)
     assert_non_null(strstr(err, "track_mask"));
 }
 
+
+/* ------------------------------------------------------------ output.c */
+
+static char *json_buf;
+static size_t json_len;
+
+static json_writer *json_open(json_writer *w)
+{
+    FILE *f;
+    free(json_buf);
+    json_buf = NULL;
+    f = open_memstream(&json_buf, &json_len);
+    assert_non_null(f);
+    json_begin(w, f);
+    return w;
+}
+
+/* Ends the object and compares the text written. */
+static void json_expect(json_writer *w, const char *want)
+{
+    json_end(w);
+    assert_int_equal(fclose(w->f), 0);
+    assert_string_equal(json_buf, want);
+}
+
+static void test_json_strings(void **state)
+{
+    json_writer w;
+    (void)state;
+    json_string(json_open(&w), "name", "a\"b\\c/d\n\r\t\b\f\x01\x1f\x7f" "e");
+    json_expect(&w, "{\"name\":\"a\\\"b\\\\c/d\\n\\r\\t\\b\\f\\u0001\\u001f\\u007fe\"}\n");
+    /* well-formed UTF-8 passes; every byte of an ill-formed sequence becomes U+FFFD */
+    json_string(json_open(&w), "ok", "\xc3\xa9\xe2\x82\xac\xf0\x9f\x99\x82");
+    json_string(&w, "stray", "\xff" "a\x80");
+    json_string(&w, "cut", "\xc3");
+    json_string(&w, "overlong", "\xc0\xaf\xe0\x80\x80");
+    json_string(&w, "surrogate", "\xed\xa0\x80");
+    json_string(&w, "too_big", "\xf4\x90\x80\x80");
+    json_string(&w, "none", NULL);
+    json_expect(&w, "{\"ok\":\"\xc3\xa9\xe2\x82\xac\xf0\x9f\x99\x82\",\"stray\":\"\\ufffda\\ufffd\","
+                    "\"cut\":\"\\ufffd\",\"overlong\":\"\\ufffd\\ufffd\\ufffd\\ufffd\\ufffd\","
+                    "\"surrogate\":\"\\ufffd\\ufffd\\ufffd\","
+                    "\"too_big\":\"\\ufffd\\ufffd\\ufffd\\ufffd\",\"none\":null}\n");
+}
+
+static void test_json_numbers_and_nesting(void **state)
+{
+    json_writer w;
+    const double v[3] = {1.5, NAN, -INFINITY};
+    (void)state;
+    json_number(json_open(&w), "big", 1e308 * 10.0, 6);
+    json_number(&w, "nan", NAN, 6);
+    json_number(&w, "max", 1e308, 6);
+    json_number(&w, "third", 1.0 / 3.0, 3);
+    json_int(&w, "i", -3);
+    json_uint(&w, "u", 18446744073709551615ull);
+    json_bool(&w, "b", 1);
+    json_numbers(&w, "v", v, 3, 6);
+    json_object(&w, "o");
+    json_array(&w, "e");
+    json_close(&w);
+    json_object(&w, "p");
+    json_bool(&w, "f", 0);
+    json_expect(&w, "{\"big\":null,\"nan\":null,\"max\":1e+308,\"third\":0.333,\"i\":-3,"
+                    "\"u\":18446744073709551615,\"b\":true,\"v\":[1.5,null,null],"
+                    "\"o\":{\"e\":[],\"p\":{\"f\":false}}}\n");
+    /* deeper than the writer keeps: that container is null, the text still JSON */
+    {
+        int i;
+        json_open(&w);
+        for (i = 0; i < JSON_DEPTH_MAX + 2; ++i) json_object(&w, "x");
+        json_int(&w, "lost", 1);
+        for (i = 0; i < 3; ++i) json_close(&w);
+        json_int(&w, "kept", 2);
+        /* seven objects fill the eight levels; the eighth is null and the two inside it
+         * and "lost" are left out; three closes come back to the seventh */
+        json_expect(&w, "{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":null,"
+                        "\"kept\":2}}}}}}}}\n");
+    }
+}
+
+static void test_output_close(void **state)
+{
+    FILE *f;
+    (void)state;
+    f = fopen("/dev/null", "w");
+    assert_non_null(f);
+    fputs("fine\n", f);
+    assert_int_equal(output_close(f, "test", "/dev/null"), 0);
+    /* the error of a full device shows at the flush of the buffered text */
+    f = fopen("/dev/full", "w");
+    assert_non_null(f);
+    fputs("lost\n", f);
+    assert_int_equal(output_close(f, "test", "/dev/full"), -1);
+    /* a write that failed earlier counts even when the last flush has nothing to do */
+    f = fopen("/dev/full", "w");
+    assert_non_null(f);
+    assert_int_equal(setvbuf(f, NULL, _IONBF, 0), 0);
+    assert_true(fputs("lost\n", f) == EOF);
+    assert_int_equal(output_close(f, "test", "/dev/full"), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -511,6 +618,9 @@ int main(void)
         cmocka_unit_test(test_file_good),
         cmocka_unit_test(test_file_errors),
         cmocka_unit_test(test_file_load_and_check),
+        cmocka_unit_test(test_json_strings),
+        cmocka_unit_test(test_json_numbers_and_nesting),
+        cmocka_unit_test(test_output_close),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
