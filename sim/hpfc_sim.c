@@ -1,11 +1,13 @@
 /* hpfc-sim: runs a scenario of sim/scenarios/ with the controller in the loop of a
  * simulated plant, writes an optional CSV log, prints one JSON object of metrics.
- * Exit: 0 completed, 1 controller fault or safety stop, 2 bad usage or scenario, 3 plant. */
+ * Exit: 0 completed, 1 controller fault or safety stop, 2 bad usage or scenario, or the
+ * log or the JSON could not be written, 3 plant. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "output.h"
 #include "params_file.h"
 #include "scenario.h"
 #include "simloop.h"
@@ -24,7 +26,10 @@ static void usage(FILE *f)
             "  --set SECTION.KEY=VAL   override any scenario key, e.g. controller.Fz_ref=12\n"
             "  --quiet                 no progress line\n"
             "  -h, --help              this text\n"
-            "Without SCENARIO the defaults of docs/scenarios.md apply (E1 without obstacle).\n");
+            "Without SCENARIO the defaults of docs/scenarios.md apply (E1 without obstacle).\n"
+            "Prints one JSON object of metrics (a non-finite one is null). Exit status: 0 run\n"
+            "completed, 1 controller fault or safety stop, 2 bad usage or scenario or an\n"
+            "output write error, 3 plant failure.\n");
 }
 
 static int set_or_die(sim_scenario *sc, const char *assignment)
@@ -123,11 +128,9 @@ int main(int argc, char **argv)
         if (log) fclose(log);
         return 3;
     }
-    if (log && fclose(log)) {
-        perror(logpath);
-        return 2;
-    }
+    if (log && output_close(log, "hpfc-sim", logpath)) return 2;
     sim_result_json(stdout, &sc, &r);
+    if (output_close(stdout, "hpfc-sim", "standard output")) return 2;
     if (r.end != SIM_END_OK) fprintf(stderr, "hpfc-sim: %s\n", r.why);
     switch (r.end) {
     case SIM_END_OK: return 0;

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "output.h"
 #include "plant.h"
 #include "reference.h"
 #include "sensor_model.h"
@@ -318,27 +319,50 @@ void sim_result_json(FILE *f, const sim_scenario *sc, const sim_result *r)
 {
     static const char *const ends[] = {"ok", "controller_fault", "safety_stop", "plant_fault"};
     const metrics_result *m = &r->m;
-    fprintf(f,
-            "{\"scenario\":\"%s\",\"plant\":\"%s\",\"eq\":\"%s\",\"in\":\"%s\",\"seed\":%llu,"
-            "\"TEC\":%.6g,\"MCA\":%.6g,\"CCA\":%.6g,\"CCF\":%.6g,\"E_in_xy\":%.6g,"
-            "\"E_eq_z\":%.6g,\"E_eq_ab\":%.6g,\"ERT\":%.6g,\"max_ERT\":%.6g,"
-            "\"max_F_xy\":%.6g,\"max_F_xy_true\":%.6g,\"max_sigma_in\":%.6g,"
-            "\"active_phases\":%d,\"contact_losses\":%d,\"t_settle\":%.6g,\"max_dFz_after\":%.6g,"
-            "\"max_abs_Tab_after\":%.6g,\"max_err_after_mm\":%.6g,\"vel_clamps\":%d,\"nonfinite\":%d,"
-            "\"contacts\":%d,\"losses_detected\":%d,\"no_surface\":%d,\"retracted\":%d,"
-            "\"t_first_contact\":%.6g,\"max_Fz_touch\":%.6g,\"max_v_approach\":%.6g,"
-            "\"max_abs_qdd\":%.6g,\"max_limit_excess\":%.6g,\"jl_periods\":%d,"
-            "\"scaled_periods\":%d,\"final_mode\":\"%s\","
-            "\"status\":\"%s\",\"controller_status\":\"%s\",\"why\":\"%s\","
-            "\"sim_seconds\":%.6g,\"wall_seconds\":%.6g,\"realtime_factor\":%.6g}\n",
-            sc->name, sc->plant == SIM_PLANT_CVODE ? "cvode" : "ode",
-            hpfc_eq_mode_name(sc->params.eq_mode), hpfc_in_mode_name(sc->params.in_mode), sc->seed,
-            m->TEC, m->MCA, m->CCA, m->CCF, m->E_in_xy, m->E_eq_z, m->E_eq_ab, m->ERT, m->max_ERT,
-            m->max_F_xy, r->max_F_xy_true, m->max_sigma_in, m->active_phases, r->contact_losses,
-            r->t_settle, r->max_dFz_after, r->max_abs_Tab_after, r->max_err_after_mm, r->vel_clamps, r->nonfinite,
-            r->ev_contact, r->ev_lost, r->ev_no_surface, r->ev_retracted, r->t_first_contact,
-            r->max_Fz_touch, r->max_v_approach, r->max_abs_qdd, r->max_limit_excess, r->jl_periods,
-            r->scaled_periods, hpfc_mode_name(r->final_mode),
-            ends[r->end], hpfc_status_str(r->ctrl_status), r->why, r->t_end, r->wall_seconds,
-            r->wall_seconds > 0.0 ? r->t_end / r->wall_seconds : 0.0);
+    json_writer w;
+    json_begin(&w, f);
+    json_string(&w, "scenario", sc->name);
+    json_string(&w, "plant", sc->plant == SIM_PLANT_CVODE ? "cvode" : "ode");
+    json_string(&w, "eq", hpfc_eq_mode_name(sc->params.eq_mode));
+    json_string(&w, "in", hpfc_in_mode_name(sc->params.in_mode));
+    json_uint(&w, "seed", sc->seed);
+    json_number(&w, "TEC", m->TEC, 6);
+    json_number(&w, "MCA", m->MCA, 6);
+    json_number(&w, "CCA", m->CCA, 6);
+    json_number(&w, "CCF", m->CCF, 6);
+    json_number(&w, "E_in_xy", m->E_in_xy, 6);
+    json_number(&w, "E_eq_z", m->E_eq_z, 6);
+    json_number(&w, "E_eq_ab", m->E_eq_ab, 6);
+    json_number(&w, "ERT", m->ERT, 6);
+    json_number(&w, "max_ERT", m->max_ERT, 6);
+    json_number(&w, "max_F_xy", m->max_F_xy, 6);
+    json_number(&w, "max_F_xy_true", r->max_F_xy_true, 6);
+    json_number(&w, "max_sigma_in", m->max_sigma_in, 6);
+    json_int(&w, "active_phases", m->active_phases);
+    json_int(&w, "contact_losses", r->contact_losses);
+    json_number(&w, "t_settle", r->t_settle, 6);
+    json_number(&w, "max_dFz_after", r->max_dFz_after, 6);
+    json_number(&w, "max_abs_Tab_after", r->max_abs_Tab_after, 6);
+    json_number(&w, "max_err_after_mm", r->max_err_after_mm, 6);
+    json_int(&w, "vel_clamps", r->vel_clamps);
+    json_int(&w, "nonfinite", r->nonfinite);
+    json_int(&w, "contacts", r->ev_contact);
+    json_int(&w, "losses_detected", r->ev_lost);
+    json_int(&w, "no_surface", r->ev_no_surface);
+    json_int(&w, "retracted", r->ev_retracted);
+    json_number(&w, "t_first_contact", r->t_first_contact, 6);
+    json_number(&w, "max_Fz_touch", r->max_Fz_touch, 6);
+    json_number(&w, "max_v_approach", r->max_v_approach, 6);
+    json_number(&w, "max_abs_qdd", r->max_abs_qdd, 6);
+    json_number(&w, "max_limit_excess", r->max_limit_excess, 6);
+    json_int(&w, "jl_periods", r->jl_periods);
+    json_int(&w, "scaled_periods", r->scaled_periods);
+    json_string(&w, "final_mode", hpfc_mode_name(r->final_mode));
+    json_string(&w, "status", ends[r->end]);
+    json_string(&w, "controller_status", hpfc_status_str(r->ctrl_status));
+    json_string(&w, "why", r->why);
+    json_number(&w, "sim_seconds", r->t_end, 6);
+    json_number(&w, "wall_seconds", r->wall_seconds, 6);
+    json_number(&w, "realtime_factor", r->wall_seconds > 0.0 ? r->t_end / r->wall_seconds : 0.0, 6);
+    json_end(&w);
 }

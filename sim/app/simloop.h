@@ -52,7 +52,8 @@ typedef struct {
 int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char *err,
             size_t errlen);
 
-/** One JSON object with the metrics and the run's facts, on one line. */
+/** One JSON object with the metrics and the run's facts, on one line: valid JSON for
+ *  any run (a non-finite metric is null, the scenario's name escaped). */
 void sim_result_json(FILE *out, const sim_scenario *sc, const sim_result *r);
 
 #endif
