@@ -13,9 +13,13 @@
 
 #include "csv.h"
 #include "hpfc/hpfc.h"
+#include "output.h"
 #include "params_file.h"
 
 #define NC 4 /* z, a, b, inequality */
+/* Fewest samples a constraint's fit is taken from: two gains fitted and three more to
+ * judge the drift by. */
+#define TUNE_MIN_SAMPLES 5
 
 static void usage(FILE *f)
 {
@@ -27,7 +31,12 @@ static void usage(FILE *f)
                "the contact stiffness in N/m), the drift's p99 and max, and the switching gain\n"
                "that constraint needs to dominate its drift, p99|Lf| Ks / (G W); u_plus_min =\n"
                "margin * the largest of them, beside the run's u_plus. eq23_literal is eq. 23\n"
-               "as written (sum over the equalities / min W_eq, which mixes N and N mm).\n");
+               "as written (sum over the equalities / min W_eq, which mixes N and N mm).\n"
+               "A constraint with fewer than %d samples, or without a positive fitted gain, has\n"
+               "no bound (null) and is listed in \"undetermined\" (the inequality only if it\n"
+               "acted); then the verdict is \"undetermined\" and u_plus_min null.\n"
+               "Exit status: 0 a verdict, 1 undetermined, 2 bad usage, a log without data\n"
+               "rows or an output write error.\n", TUNE_MIN_SAMPLES);
 }
 
 static int col(char **cells, int n, const char *name)
@@ -59,6 +68,8 @@ int main(int argc, char **argv)
     size_t cap = 1 << 16, cnt[NC] = {0, 0, 0, 0};
     double prev_phi[NC] = {0}, prev_t = 0.0, prev_x[NC] = {0}, prev_v[NC] = {0};
     int have_prev = 0, prev_act = 0;
+    unsigned undetermined = 0;
+    size_t rows = 0;
     FILE *fp;
 
     hpfc_params_default(&p);
@@ -77,9 +88,7 @@ int main(int argc, char **argv)
                 return 2;
             }
         } else if (!strcmp(argv[i], "--margin") && i + 1 < argc) {
-            char *e;
-            margin = strtod(argv[++i], &e);
-            if (*e || !(margin >= 1.0 && margin <= 100.0)) {
+            if (csv_parse_double(argv[++i], &margin) != CSV_NUM_OK || !(margin >= 1.0 && margin <= 100.0)) {
                 fprintf(stderr, "hpfc-tune: --margin wants a number in [1, 100]\n");
                 return 2;
             }
@@ -167,6 +176,7 @@ int main(int argc, char **argv)
         }
         for (i = 0; i < NC; ++i) NUM(c_phi[i], phi[i]);
         for (i = 0; i < 6; ++i) NUM(c_F[i], F[i]);
+        ++rows;
         if (hpfc_kin_eval(&chain, q, &kin) != HPFC_OK) continue;
         /* A_1's rows as hpfc_step forms them (ALGORITHM.md 3.3) */
         for (k = 0; k < 7; ++k) {
@@ -202,16 +212,25 @@ int main(int argc, char **argv)
         have_prev = 1;
     }
     fclose(fp);
+    if (rows == 0) {
+        fprintf(stderr, "hpfc-tune: %s: no data rows after the header: nothing to estimate\n", path);
+        return 2;
+    }
     {
         static const char *const names[NC] = {"z", "a", "b", "in"};
         const double ks[NC] = {p.Ks_eq[0], p.Ks_eq[1], p.Ks_eq[2], p.Ks_xy};
         const double W[NC] = {p.W_eq[0], p.W_eq[1], p.W_eq[2], p.W_in};
         double G[NC], p99[NC], mx[NC], wmin = fmin(p.W_eq[0], fmin(p.W_eq[1], p.W_eq[2]));
         double need = 0.0, literal = 0.0;
-        printf("{\"log\":\"%s\",\"u_plus\":%.6g,\"margin\":%.3g,\"constraints\":{", path, p.u_plus, margin);
+        json_writer w;
+        json_begin(&w, stdout);
+        json_string(&w, "log", path);
+        json_number(&w, "u_plus", p.u_plus, 6);
+        json_number(&w, "margin", margin, 3);
+        json_object(&w, "constraints");
         for (i = 0; i < NC; ++i) {
             /* 2x2 least squares for [G H] */
-            double sxx = 0.0, sxv = 0.0, svv = 0.0, sxy = 0.0, svy = 0.0, det, *lf;
+            double sxx = 0.0, sxv = 0.0, svv = 0.0, sxy = 0.0, svy = 0.0, det, *lf, needed = NAN;
             size_t j, n = cnt[i];
             for (j = 0; j < n; ++j) {
                 sxx += xs[i][j] * xs[i][j];
@@ -230,27 +249,51 @@ int main(int argc, char **argv)
                 lf[j] = i == 3 ? fmax(d, 0.0) : fabs(d); /* an inequality only needs the push */
             }
             qsort(lf, n, sizeof *lf, cmp_d);
-            p99[i] = n ? lf[(size_t)(0.99 * (double)(n - 1))] : 0.0;
-            mx[i] = n ? lf[n - 1] : 0.0;
+            p99[i] = n ? lf[(size_t)(0.99 * (double)(n - 1))] : (double)NAN;
+            mx[i] = n ? lf[n - 1] : (double)NAN;
             free(lf);
-            /* reaching: |Lf| < G (W / Ks) u_plus, per constraint, in phi's units */
-            {
-                double needed = G[i] > 0.0 ? p99[i] * ks[i] / (G[i] * W[i]) : 0.0;
+            if (n < TUNE_MIN_SAMPLES) G[i] = NAN;
+            /* reaching: |Lf| < G (W / Ks) u_plus, per constraint, in phi's units. Without
+             * enough samples or a positive gain there is no bound: never "suffices" from
+             * nothing. An inequality that never acted needs no gain. */
+            if (G[i] > 0.0) {
+                needed = p99[i] * ks[i] / (G[i] * W[i]);
                 if (needed > need) need = needed;
-                if (G[i] > 0.0) literal += p99[i] * ks[i] / G[i] / (i == 3 ? p.W_in : wmin);
-                printf("%s\"%s\":{\"samples\":%zu,\"gain_G\":%.6g,\"drift_p99\":%.6g,"
-                       "\"drift_max\":%.6g,\"u_plus_needed\":%.6g}",
-                       i ? "," : "", names[i], n, G[i], p99[i], mx[i], needed);
+                literal += p99[i] * ks[i] / G[i] / (i == 3 ? p.W_in : wmin);
+            } else if (n > 0 || i < 3) {
+                undetermined |= 1u << i;
             }
+            json_object(&w, names[i]);
+            json_uint(&w, "samples", n);
+            json_number(&w, "gain_G", G[i], 6);
+            json_number(&w, "drift_p99", p99[i], 6);
+            json_number(&w, "drift_max", mx[i], 6);
+            json_number(&w, "u_plus_needed", needed, 6);
+            json_close(&w);
         }
-        printf("},\"u_plus_min\":%.6g,\"eq23_literal\":%.6g,\"verdict\":\"%s\"}\n", margin * need,
-               margin * literal,
-               margin * need <= p.u_plus ? "u_plus suffices" : "u_plus below the reaching bound");
+        json_close(&w);
+        json_array(&w, "undetermined");
+        for (i = 0; i < NC; ++i)
+            if (undetermined & (1u << i)) json_string(&w, NULL, names[i]);
+        json_close(&w);
+        json_number(&w, "u_plus_min", undetermined ? (double)NAN : margin * need, 6);
+        json_number(&w, "eq23_literal", undetermined ? (double)NAN : margin * literal, 6);
+        json_string(&w, "verdict", undetermined ? "undetermined"
+                                   : margin * need <= p.u_plus ? "u_plus suffices"
+                                                               : "u_plus below the reaching bound");
+        json_end(&w);
     }
     for (i = 0; i < NC; ++i) {
         free(xs[i]);
         free(vs[i]);
         free(ys[i]);
+    }
+    if (output_close(stdout, "hpfc-tune", "standard output")) return 2;
+    if (undetermined) {
+        fprintf(stderr, "hpfc-tune: %s: no bound for every constraint that acted (fewer than %d "
+                        "samples, or no positive fitted gain): see \"undetermined\"\n", path,
+                TUNE_MIN_SAMPLES);
+        return 1;
     }
     return 0;
 }
