@@ -7,7 +7,7 @@
  *    sensor) or the socketcan port (CiA 402 drives, RDT sensor), in real time.
  * Both run the same sequence (sim/app/ident_seq.c) and print the same JSON object; exit
  * 0 when the poses determined the payload, 1 when refused or failed, 2 for a usage
- * error, 3 when the port or the plant failed. */
+ * error or when the JSON could not be written, 3 when the port or the plant failed. */
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -19,6 +19,7 @@
 #include "cli.h"
 #include "hpfc/robots.h"
 #include "ident_seq.h"
+#include "output.h"
 #include "port_sim.h"
 #include "port_socketcan.h"
 #include "port_udp.h"
@@ -56,9 +57,13 @@ static void usage(FILE *f)
             "  --pose-tol X             rad: each joint this close to the pose to average (0.005)\n"
             "  --vel-tol X              rad/s: each joint this slow to count as still (0.01)\n"
             "  --reach-timeout S        beyond the planned move, to reach a pose (3)\n"
-            "  --max-force N            |F| beyond this is contact: refuse to start, or stop (40)\n"
+            "  --max-force N            |F| beyond this is contact: refuse to start, or stop (40);\n"
+            "                           > 0: the contact guard cannot be switched off (raise it\n"
+            "                           for a heavy tool or a large sensor offset)\n"
             "  --pose-scale X           scale the wrist offsets (1; 0.1..1.5)\n"
-            "  --no-return              stay at the last pose (default: back to the start)\n");
+            "  --no-return              stay at the last pose (default: back to the start)\n"
+            "Prints one JSON object (a non-finite figure is null). Exit status: 0 estimate,\n"
+            "1 refused or failed, 2 usage error or output write error, 3 port or plant failed.\n");
 }
 
 typedef struct {
@@ -112,7 +117,12 @@ static int on_flag(void *user, const char *a, const char *v, char *err, size_t e
     if (!strcmp(a, "--pose-tol")) return cli_num(v, 1e-5, 0.5, &s->pose_tol);
     if (!strcmp(a, "--vel-tol")) return cli_num(v, 1e-5, 1.0, &s->vel_tol);
     if (!strcmp(a, "--reach-timeout")) return cli_num(v, 0.1, 600, &s->reach_timeout);
-    if (!strcmp(a, "--max-force")) return cli_num(v, 0.0, 1e5, &s->max_force);
+    if (!strcmp(a, "--max-force")) {
+        if (cli_num(v, 0.0, 1e5, &s->max_force)) return -1;
+        if (s->max_force > 0.0) return 0;
+        snprintf(err, errlen, "the contact guard cannot be switched off: give a force > 0 N");
+        return -1;
+    }
     if (!strcmp(a, "--pose-scale")) return cli_num(v, 0.1, 1.5, &s->pose_scale);
     return 1;
 }
@@ -286,6 +296,7 @@ int main(int argc, char **argv)
     port.ops->close(&port);
     if (res.poses == IDENT_POSES) ident_print_json(stdout, &res, o.robot ? "port" : "sim",
                                                   o.robot ? -1.0 : sc.scene.tool_mass);
+    if (output_close(stdout, "hpfc-ident", "standard output")) return 2;
     if (r) return r;
     return res.solve == HPFC_OK ? 0 : 1;
 }

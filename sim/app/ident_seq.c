@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <string.h>
 
+#include "output.h"
 #include "safety.h"
 
 /* Gravity seen from six well spread directions: the start (no offset) first, then an
@@ -152,7 +153,7 @@ static int tick(ctx *x, const double *v_des)
         if (x->have_js && (x->js.robot_flags & HPFC_PORT_ROBOT_STOPPED))
             fail(x, IDENT_E_PORT, "the robot side has stopped (missed commands, a stop request or a fault): "
                                   "restart it");
-        if (x->armed && x->have_ws && cfg->max_force > 0.0 && force_norm(x->ws.w) > cfg->max_force)
+        if (x->armed && x->have_ws && force_norm(x->ws.w) > cfg->max_force)
             fail(x, IDENT_FAILED, "|F| = %.1f N, beyond --max-force %.1f N: contact? (identification needs "
                                   "free air)", force_norm(x->ws.w), cfg->max_force);
     }
@@ -323,7 +324,9 @@ int ident_run(hpfc_port *p, const hpfc_chain *c, const ident_cfg *cfg, const ide
     memset(res, 0, sizeof *res);
     res->solve = HPFC_E_RANK_LOSS;
     if (!p || !p->ops || !c || !cfg || !h || !h->wait_until || c->n < 3 || c->n > HPFC_MAX_DOF ||
-        !(cfg->period > 0.0) || !(cfg->v_max > 0.0) || !(cfg->a_max > 0.0) || !(cfg->stop_time > 0.0)) {
+        !(cfg->period > 0.0) || !(cfg->v_max > 0.0) || !(cfg->a_max > 0.0) || !(cfg->stop_time > 0.0) ||
+        !(cfg->max_force > 0.0)) {
+        /* max_force included: the contact guard is never off, whoever calls */
         snprintf(err, errlen, "ident: bad arguments");
         return IDENT_FAILED;
     }
@@ -354,7 +357,7 @@ int ident_run(hpfc_port *p, const hpfc_chain *c, const ident_cfg *cfg, const ide
     while (!x.have_js || !x.have_ws)
         if (tick(&x, zero)) goto out;
     res->first_force = force_norm(x.ws.w);
-    if (cfg->max_force > 0.0 && res->first_force > cfg->max_force) {
+    if (res->first_force > cfg->max_force) {
         fail(&x, IDENT_FAILED,
              "refusing to start: the first reading shows |F| = %.1f N, beyond --max-force %.1f N: the tool "
              "touches something (identification needs free air; a heavy tool or a large sensor offset needs "
@@ -436,13 +439,22 @@ out:
 void ident_print_json(FILE *f, const ident_result *r, const char *mode, double true_mass)
 {
     const hpfc_payload *e = &r->est;
-    fprintf(f,
-            "{\"status\":\"%s\",\"mode\":\"%s\",\"poses\":%d,\"mass\":%.6g,\"com\":[%.6g,%.6g,%.6g],"
-            "\"bias\":[%.6g,%.6g,%.6g,%.6g,%.6g,%.6g],\"condition\":%.4g,\"residual\":[%.3g,%.3g],"
-            "\"max_pose_error\":%.3g,\"first_force\":%.4g,\"seconds\":%.3f,",
-            r->solve == HPFC_OK ? "ok" : hpfc_status_str(r->solve), mode, r->poses, e->mass, e->com[0],
-            e->com[1], e->com[2], e->bias[0], e->bias[1], e->bias[2], e->bias[3], e->bias[4], e->bias[5], r->cond,
-            r->rms_force, r->rms_torque, r->max_pose_err, r->first_force, r->seconds);
-    if (true_mass >= 0.0) fprintf(f, "\"true_tool_mass\":%.6g}\n", true_mass);
-    else fprintf(f, "\"true_tool_mass\":null}\n");
+    json_writer w;
+    json_begin(&w, f);
+    json_string(&w, "status", r->solve == HPFC_OK ? "ok" : hpfc_status_str(r->solve));
+    json_string(&w, "mode", mode);
+    json_int(&w, "poses", r->poses);
+    json_number(&w, "mass", e->mass, 6);
+    json_numbers(&w, "com", e->com, 3, 6);
+    json_numbers(&w, "bias", e->bias, 6, 6);
+    json_number(&w, "condition", r->cond, 4);
+    json_array(&w, "residual");
+    json_number(&w, NULL, r->rms_force, 3);
+    json_number(&w, NULL, r->rms_torque, 3);
+    json_close(&w);
+    json_number(&w, "max_pose_error", r->max_pose_err, 3);
+    json_number(&w, "first_force", r->first_force, 4);
+    json_number(&w, "seconds", r->seconds, 6);
+    json_number(&w, "true_tool_mass", true_mass >= 0.0 ? true_mass : (double)NAN, 6);
+    json_end(&w);
 }

@@ -33,8 +33,9 @@ typedef struct {
                                     during averaging */
     double vel_tol;            /**< rad/s: every joint this slow to count as still */
     double reach_timeout;      /**< s beyond the planned move for reaching the pose */
-    double max_force;          /**< N: |F| of any reading beyond this (the first one:
-                                    refuse to start) means contact; 0 = off */
+    double max_force;          /**< N, > 0: |F| of any reading beyond this (the first
+                                    one: refuse to start) means contact; the guard cannot
+                                    be switched off (ident_run refuses 0) */
     double limit_margin;       /**< rad kept from every joint's position limits */
     double start_timeout;      /**< s for the first joint state and sensor sample */
     double max_sensor_age;     /**< s: no new sensor sample for longer: stop */
