@@ -1,7 +1,8 @@
 /* hpfc-run: the controller in its own process, talking to a robot through a port (udp:
  * HPJ joints and an ATI RDT sensor), in the real-time loop with its watchdog, as on the
  * robot. The scenario file gives the controller parameters and the reference. Prints the
- * loop statistics and the run's metrics as JSON; exit 0 only for a completed run. */
+ * loop statistics and the run's metrics as JSON; exit 0 only for a completed run, 2 for
+ * a usage error or when the log or the JSON could not be written. */
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -11,6 +12,7 @@
 
 #include "cli.h"
 #include "metrics.h"
+#include "output.h"
 #include "port_socketcan.h"
 #include "port_udp.h"
 #include "reference.h"
@@ -87,7 +89,9 @@ static void usage(FILE *f)
             "  --cpu N                  pin to CPU N\n"
             "  --lock                   mlockall\n"
             "  --log FILE.csv           per-cycle CSV\n"
-            "  --set SECTION.KEY=VAL    scenario override (controller.*, reference.*)\n");
+            "  --set SECTION.KEY=VAL    scenario override (controller.*, reference.*)\n"
+            "Prints one JSON object (a non-finite metric is null). Exit status: 0 the run\n"
+            "completed, 1 it stopped early, 2 usage error or output write error, 3 port failed.\n");
 }
 
 typedef struct {
@@ -170,7 +174,7 @@ int main(int argc, char **argv)
                   1e6, 1e6, -1.0, 100, 100, 0.3, 5, 0, -1, 1e5,
                   (double)HPFC_RT_DEFAULT_MAX_FROZEN_NS * 1e-6, HPFC_RT_DEFAULT_SAT_FRAC,
                   {0, 0, 0, 0, 0, 0}, 0, 0};
-    int i, rc;
+    int i, rc, out_bad = 0;
     FILE *log = NULL;
     hpfc_rt_reason why;
 
@@ -249,24 +253,41 @@ int main(int argc, char **argv)
     why = hpfc_rt_run(&L, &stop_flag, err, sizeof err);
     if (err[0]) fprintf(stderr, "hpfc-run: %s\n", err);
     port.ops->close(&port);
-    if (log) fclose(log);
+    if (log && output_close(log, "hpfc-run", o.logpath)) out_bad = 1;
     metrics_finish(&mt, &mr);
-    printf("{\"loop\":");
-    hpfc_rt_stats_json(stdout, &L.stats);
-    printf(",\"port\":{\"joint_msgs\":%llu,\"joint_lost\":%llu,\"joint_dup_or_old\":%llu,"
-           "\"wrench_msgs\":%llu,\"wrench_lost\":%llu,\"wrench_dup_or_old\":%llu,\"rejected\":%llu,"
-           "\"cmds_sent\":%llu},",
-           (unsigned long long)port.stats.joint_msgs, (unsigned long long)port.stats.joint_lost,
-           (unsigned long long)port.stats.joint_dup_or_old, (unsigned long long)port.stats.wrench_msgs,
-           (unsigned long long)port.stats.wrench_lost, (unsigned long long)port.stats.wrench_dup_or_old,
-           (unsigned long long)port.stats.rejected, (unsigned long long)port.stats.cmds_sent);
-    printf("\"metrics\":{\"TEC\":%.6g,\"MCA\":%.6g,\"CCA\":%.6g,\"E_eq_z\":%.6g,\"E_eq_ab\":%.6g,"
-           "\"ERT\":%.6g,\"max_F_xy\":%.6g,\"active_phases\":%d,\"t_settle\":%.6g,"
-           "\"max_dFz_after\":%.6g,\"max_abs_cmd\":%.6g,\"nonfinite_cmds\":%ld}}\n",
-           mr.TEC, mr.MCA, mr.CCA, mr.E_eq_z, mr.E_eq_ab, mr.ERT, max_fxy, mr.active_phases, t_settle,
-           max_dfz_after, max_abs_v, nonfinite_sent);
+    {
+        json_writer w;
+        json_begin(&w, stdout);
+        if (json_value_next(&w, "loop")) hpfc_rt_stats_json(stdout, &L.stats);
+        json_object(&w, "port");
+        json_uint(&w, "joint_msgs", (unsigned long long)port.stats.joint_msgs);
+        json_uint(&w, "joint_lost", (unsigned long long)port.stats.joint_lost);
+        json_uint(&w, "joint_dup_or_old", (unsigned long long)port.stats.joint_dup_or_old);
+        json_uint(&w, "wrench_msgs", (unsigned long long)port.stats.wrench_msgs);
+        json_uint(&w, "wrench_lost", (unsigned long long)port.stats.wrench_lost);
+        json_uint(&w, "wrench_dup_or_old", (unsigned long long)port.stats.wrench_dup_or_old);
+        json_uint(&w, "rejected", (unsigned long long)port.stats.rejected);
+        json_uint(&w, "cmds_sent", (unsigned long long)port.stats.cmds_sent);
+        json_close(&w);
+        json_object(&w, "metrics");
+        json_number(&w, "TEC", mr.TEC, 6);
+        json_number(&w, "MCA", mr.MCA, 6);
+        json_number(&w, "CCA", mr.CCA, 6);
+        json_number(&w, "E_eq_z", mr.E_eq_z, 6);
+        json_number(&w, "E_eq_ab", mr.E_eq_ab, 6);
+        json_number(&w, "ERT", mr.ERT, 6);
+        json_number(&w, "max_F_xy", max_fxy, 6);
+        json_int(&w, "active_phases", mr.active_phases);
+        json_number(&w, "t_settle", t_settle, 6);
+        json_number(&w, "max_dFz_after", max_dfz_after, 6);
+        json_number(&w, "max_abs_cmd", max_abs_v, 6);
+        json_int(&w, "nonfinite_cmds", nonfinite_sent);
+        json_end(&w);
+    }
     metrics_free(&mt);
+    if (output_close(stdout, "hpfc-run", "standard output")) out_bad = 1;
     fprintf(stderr, "hpfc-run: stopped: %s at %.2f s (ramp finished at %.2f s)\n", hpfc_rt_reason_str(why),
             L.stats.t_stop_begin, L.stats.t_end);
+    if (out_bad) return 2;
     return why == HPFC_RT_DONE ? 0 : 1;
 }
