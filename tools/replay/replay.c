@@ -12,6 +12,7 @@
 #include "hpfc/hpfc.h"
 
 #include "csv.h"
+#include "output.h"
 #include "params_file.h"
 
 #define PROG "hpfc-replay"
@@ -517,7 +518,10 @@ typedef struct {
     unsigned long rows;
 } replay;
 
-static void summary(const replay *r, int stopped)
+/* Why the replay stopped early, for the summary line. */
+typedef enum { STOP_NONE, STOP_INPUT, STOP_OUTPUT } stop_reason;
+
+static void summary(const replay *r, stop_reason stopped)
 {
     unsigned long bad = r->rows - r->counts[HPFC_OK];
     int s;
@@ -528,7 +532,8 @@ static void summary(const replay *r, int stopped)
                 s < (int)HPFC_STATUS_COUNT ? status_name((hpfc_status)s) : "other",
                 r->counts[s]);
     }
-    fputs(stopped ? " (stopped at an input error)\n" : "\n", stderr);
+    fputs(stopped == STOP_INPUT ? " (stopped at an input error)\n"
+          : stopped == STOP_OUTPUT ? " (stopped: the output could not be written)\n" : "\n", stderr);
 }
 
 /* 1 when a and b name the same existing file: writing the output over the log being
@@ -546,6 +551,7 @@ static int run(replay *r, const cmdline *cl)
     const char *in_name = cl->in_path;
     double t_prev = 0.0;
     int rc = EXIT_ALL_OK;
+    stop_reason stop = STOP_NONE;
     csv_result cr;
 
     if (strcmp(cl->in_path, "-") == 0) {
@@ -640,6 +646,8 @@ static int run(replay *r, const cmdline *cl)
         }
         o.status = st;
         write_row(out, t, r->chain.n, &o, tcp_r);
+        /* A log can be long: stop at the first failed write, not at the end. */
+        if (ferror(out)) break;
         ++r->rows;
         if ((int)st >= 0 && st < HPFC_STATUS_COUNT) {
             ++r->counts[st];
@@ -653,17 +661,13 @@ static int run(replay *r, const cmdline *cl)
     }
 
 done:
-    if (out != stdout) {
-        if (ferror(out) | fclose(out)) {
-            fprintf(stderr, PROG ": %s: write error\n", cl->out_path);
-            rc = EXIT_INPUT;
-        }
-    } else if (fflush(stdout) != 0 || ferror(stdout)) {
-        fprintf(stderr, PROG ": standard output: write error\n");
+    if (rc == EXIT_INPUT) stop = STOP_INPUT;
+    if (output_close(out, PROG, out == stdout ? "standard output" : cl->out_path) != 0) {
         rc = EXIT_INPUT;
+        stop = STOP_OUTPUT;
     }
     if (in != stdin) fclose(in);
-    summary(r, rc == EXIT_INPUT);
+    summary(r, stop);
     return rc;
 }
 
@@ -683,7 +687,7 @@ int main(int argc, char **argv)
     }
     if (cl.help) {
         usage(stdout);
-        return fflush(stdout) == 0 ? EXIT_ALL_OK : EXIT_INPUT;
+        return output_close(stdout, PROG, "standard output") == 0 ? EXIT_ALL_OK : EXIT_INPUT;
     }
     st = hpfc_robot_by_name(cl.robot, &r.chain);
     if (st != HPFC_OK) {
