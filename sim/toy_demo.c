@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "output.h"
 #include "toy_run.h"
 
 int main(int argc, char **argv)
@@ -43,5 +44,7 @@ int main(int argc, char **argv)
                    r.status == HPFC_OK ? "ok" : hpfc_status_str(r.status));
             if (r.status != HPFC_OK || r.nonfinite) fail = 1;
         }
+    /* a table that did not reach its file is a failed demo */
+    if (output_close(stdout, "hpfc-toy-demo", "standard output")) return 2;
     return fail;
 }
