@@ -1,18 +1,16 @@
 /* Command-line walker of the sim programs (see cli.h). */
 #include "cli.h"
 
-#include <errno.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "csv.h"
+
 int cli_num(const char *s, double lo, double hi, double *out)
 {
-    char *e;
+    /* the files' number grammar (csv.h): no hex, inf or nan on the command line either */
     double v;
-    errno = 0;
-    v = strtod(s, &e);
-    if (e == s || *e || errno || !isfinite(v) || v < lo || v > hi) return -1;
+    if (csv_parse_double(s, &v) != CSV_NUM_OK || v < lo || v > hi) return -1;
     *out = v;
     return 0;
 }

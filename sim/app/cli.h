@@ -21,7 +21,8 @@ int cli_parse(int argc, char **argv, const char *prog, sim_scenario *sc,
               const char *const *switches, cli_flag_fn fn, void *user,
               void (*usage)(FILE *));
 
-/** A finite number in [lo, hi], the whole string; 0 or -1. */
+/** A finite decimal number in [lo, hi], the whole string (csv_parse_double's grammar:
+ *  no hex, inf or nan); 0 or -1. */
 int cli_num(const char *s, double lo, double hi, double *out);
 
 /** "HOST[:PORT]" into addr (cap bytes) and *port (left as it is without ":PORT");
