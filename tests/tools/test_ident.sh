@@ -8,7 +8,8 @@
 #  - no sensor answering: a clear error and exit 3 within 5 s;
 #  - a sensor but no robot side answering: a clear error and exit 3 within 5 s;
 #  - the tool pressed on the surface at start: refused (exit 1) before anything moves;
-#  - the plant vanishing mid-sequence: a stop on stale data, exit 3.
+#  - the plant vanishing mid-sequence: a stop on stale data, exit 3;
+#  - --max-force 0 (the contact guard off) is refused.
 # Real time: about 20 s. 100 free UDP ports on 127.0.0.1 only, picked at random.
 build=${BUILD:-build}
 pass=0; fail=0
@@ -60,6 +61,10 @@ done
 "$build/hpfc-ident" --robot-model ur5 --robot 127.0.0.1:$((B + 99)) > /dev/null 2>&1; rc2=$?
 [ "$rc1" -eq 2 ] && [ "$rc2" -eq 2 ] && ok "usage: a Panda model is refused for the (Sawyer) simulation, an unknown model anywhere" \
   || no "usage: --robot-model panda in simulation exit $rc1, ur5 exit $rc2 (want 2, 2)"
+
+"$build/hpfc-ident" --max-force 0 > "$tmp/mf.json" 2> "$tmp/mf.err"; rc=$?
+[ "$rc" -eq 2 ] && grep -q "contact guard cannot be switched off" "$tmp/mf.err" && [ ! -s "$tmp/mf.json" ] \
+  && ok "--max-force 0: refused, $(cat "$tmp/mf.err")" || no "--max-force 0: exit $rc: $(cat "$tmp/mf.err")"
 
 # through the udp port: hpfc-plant serves the CVODE plant, hpfc-ident drives it in real time
 "$build/hpfc-plant" --plant cvode --duration 30 --quiet --sensor-port $((B + 52)) --joint-port $B $PW \

@@ -7,7 +7,9 @@
 #  - a 200 ms sensor dropout (twice the 100 ms age limit) ends in a controlled stop with
 #    the reason "sensor data stale";
 #  - killing the plant mid-run ends in a controlled stop (stale data);
-#  - no run sends a non-finite command.
+#  - no run sends a non-finite command;
+#  - hpfc-run's output is strict JSON, and a run whose output cannot be written
+#    (/dev/full) ends with exit 2 and a message.
 # Real time: about a minute. Two free UDP ports on 127.0.0.1 only, picked at random.
 build=${BUILD:-build}
 pass=0; fail=0
@@ -53,6 +55,10 @@ run_pair nominal "" ""
 [ "$(cat "$tmp/nominal.rc")" = 0 ] && ok "nominal: completed" || no "nominal: exit $(cat "$tmp/nominal.rc"): $(cat "$tmp/nominal.err")"
 compare nominal
 [ "$(field "$tmp/nominal.json" nonfinite_cmds)" = 0 ] && ok "nominal: no non-finite command" || no "nominal: non-finite commands"
+/usr/bin/python3 -c 'import json, sys
+def no_constant(c): raise ValueError(c)
+json.load(open(sys.argv[1], encoding="utf-8"), parse_constant=no_constant)' "$tmp/nominal.json" 2> "$tmp/py.err" \
+  && ok "nominal: strict JSON" || no "nominal: not JSON: $(tail -1 "$tmp/py.err")"
 echo "     nominal wake-up latency: $(tr ',' ' ' < "$tmp/nominal.json" | grep -o '"wake_latency":{[^}]*}')"
 
 run_pair lossy "--sensor-drop 50 --sensor-dup 20 --sensor-reorder 20" ""
@@ -76,6 +82,14 @@ sleep 0.3
 "$build/hpfc-run" "$scen" --duration 12 $R > "$tmp/kill.json" 2> "$tmp/kill.err"; rc=$?
 [ "$rc" = 1 ] && grep -qE "data stale" "$tmp/kill.err" && ok "plant killed: controlled stop, $(cat "$tmp/kill.err")" || no "plant killed: exit $rc: $(cat "$tmp/kill.err")"
 [ "$(field "$tmp/kill.json" nonfinite_cmds)" = 0 ] && ok "plant killed: no non-finite command" || no "plant killed: non-finite commands"
+
+"$build/hpfc-plant" "$scen" --plant cvode --duration 4 --quiet $P > /dev/null 2>&1 &
+ppid=$!
+sleep 0.3
+"$build/hpfc-run" "$scen" --duration 1 $R > /dev/full 2> "$tmp/full.err"; rc=$?
+kill $ppid 2>/dev/null; wait $ppid 2>/dev/null
+[ "$rc" = 2 ] && grep -q "standard output: write error" "$tmp/full.err" \
+  && ok "stdout on a full disk: exit 2, $(grep 'write error' "$tmp/full.err")" || no "stdout to /dev/full: exit $rc: $(cat "$tmp/full.err")"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
