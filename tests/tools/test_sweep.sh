@@ -165,6 +165,34 @@ rm -rf "$tmp/bad/0003"
 $sw gather "$tmp/bad" | sed -n 5p | cut -d, -f1-5 > "$tmp/nr"
 check "a job not run is marked not_run" '[ "$(cat "$tmp/nr")" = "0003,5,-5,not_run," ]'
 
+# every job's metrics are kept: a run name with quotes, a backslash and a comma, and a
+# metric that is not a finite number (hpfc-sim's null)
+oddname="it's \"odd\" \\ a, b"
+cat > "$tmp/odd.spec" <<EOF
+[sweep]
+scenario = $scen
+hpfc_sim = $sim
+out = $tmp/odd
+[fixed]
+run.duration = 0.5
+run.name = $oddname
+[grid]
+controller.Fz_ref = 15 1e308
+EOF
+$sw run "$tmp/odd.spec" > "$tmp/out" 2>&1; rc=$?
+$sw gather "$tmp/odd" > "$tmp/odd.csv" 2>&1
+cat > "$tmp/odd.py" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1], encoding="utf-8")))
+assert [r["job_status"] for r in rows] == ["ok", "ok"], rows
+assert all(r["scenario"] == sys.argv[2] for r in rows), [r["scenario"] for r in rows]
+float(rows[0]["CCF"])
+assert rows[1]["CCF"] == "null", rows[1]["CCF"]
+print("ok")
+EOF
+check "odd names and null metrics: both jobs ok, the name whole, CCF a number, then null" \
+  '[ "$rc" = 0 ] && [ "$($py "$tmp/odd.py" "$tmp/odd.csv" "$oddname" 2>&1)" = ok ]'
+
 # --- slurm: the script runs task k's job
 $sw slurm "$tmp/run.spec" --out "$tmp/slurm" --max-parallel 2 --time 00:05:00 > "$tmp/s.sbatch" 2> "$tmp/err"; rc=$?
 check "slurm: #SBATCH --array=0-3%2, --time, the job list stored" \
