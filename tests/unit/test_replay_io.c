@@ -321,9 +321,13 @@ static void test_kv_errors(void **state)
     kv_fails(7, "Ts.z", "1", "takes no .suffix");
     kv_fails(7, "K_eq", "1,2", "expected 3 numbers, got 2");
     kv_fails(7, "K_eq", "1,2,3,4", "expected 3 numbers, got 4");
-    kv_fails(7, "K_eq", "1,,2", "empty item");
-    kv_fails(7, "K_eq", "1,2,", "empty item");
-    kv_fails(7, "K_eq", ",1,2", "empty item");
+    /* the whole list and the empty item's place in it, not the list cut at the split */
+    kv_fails(7, "K_eq", "1,,2,3", "K_eq: empty item 2 in the list '1,,2,3'");
+    kv_fails(7, "K_eq", "1,2,", "K_eq: empty item 3 in the list '1,2,'");
+    kv_fails(7, "K_eq", ",1,2", "K_eq: empty item 1 in the list ',1,2'");
+    kv_fails(7, "K_eq", "1, ,2", "K_eq: empty item 2 in the list '1, ,2'");
+    kv_fails(7, "K_eq", "1 2 3 4 5 6 7 8 9", "K_eq: expected 3 numbers, got more than 8");
+    kv_fails(7, "K_eq", "0x1p3 1 1", "K_eq: '0x1p3': not a decimal number");
     kv_fails(7, "K_eq.q", "1", "unknown key 'K_eq.q'");
     kv_fails(7, "K_eq.a", "1 2", "expected 1 number");
     kv_fails(7, "q0", "1 2 3 4 5 6", "expected 7 numbers, got 6");
@@ -340,7 +344,7 @@ static void test_kv_errors(void **state)
     kv_fails(7, "track_mask", "0x", "not a number");
     kv_fails(7, "track_mask", "x,w", "unknown component 'w'");
     kv_fails(7, "track_mask", "x,none", "unknown component 'none'");
-    kv_fails(7, "track_mask", "x,,y", "empty item");
+    kv_fails(7, "track_mask", "x,,y", "track_mask: empty item 2 in the list 'x,,y'");
     kv_fails(0, "Ts", "1", "joint count");
     kv_fails(HPFC_MAX_DOF + 1, "Ts", "1", "joint count");
 }
@@ -451,6 +455,37 @@ static void file_fails(const char *text, const char *msg_part)
     }
     /* All or nothing: the good lines before the bad one are not applied either. */
     assert_memory_equal(&p, &before, sizeof p);
+}
+
+/* A byte order mark at the start of a parameters file is skipped, as the CSV reader
+ * skips it; anywhere else it is part of a key, and refused. */
+static void test_file_bom(void **state)
+{
+    hpfc_params p;
+    char err[256] = "", line[8] = "\xEF\xBB\xBFx";
+    (void)state;
+    hpfc_params_default(&p);
+    assert_int_equal(read_text("\xEF\xBB\xBFTs = 0.01\nFz_ref = 12\n", &p, 7, err, sizeof err), 0);
+    assert_true(p.Ts == 0.01 && p.Fz_ref == 12.0);
+    assert_int_equal(read_text("\xEF\xBB\xBF# a comment first\n", &p, 7, err, sizeof err), 0);
+    assert_int_equal(read_text("Ts = 0.01\n\xEF\xBB\xBF" "Fz_ref = 12\n", &p, 7, err, sizeof err), -1);
+    assert_non_null(strstr(err, "test.params:2: unknown key"));
+    assert_ptr_equal(csv_skip_bom(line), line + 3);
+    assert_ptr_equal(csv_skip_bom(line + 3), line + 3);
+}
+
+static void test_parse_list(void **state)
+{
+    double v[PARAMS_LIST_MAX];
+    char err[256] = "";
+    (void)state;
+    assert_int_equal(hpfc_params_parse_list(" 1, 2 3 ,4", v, 4, err, sizeof err), 0);
+    assert_true(v[0] == 1.0 && v[1] == 2.0 && v[2] == 3.0 && v[3] == 4.0);
+    assert_int_equal(hpfc_params_parse_list("1,,2,3", v, 3, err, sizeof err), -1);
+    assert_string_equal(err, "empty item 2 in the list '1,,2,3'");
+    assert_int_equal(hpfc_params_parse_list("1 inf", v, 2, err, sizeof err), -1);
+    assert_non_null(strstr(err, "'inf': non-finite"));
+    assert_int_equal(hpfc_params_parse_list("1", v, PARAMS_LIST_MAX + 1, err, sizeof err), -1);
 }
 
 static void test_file_errors(void **state)
@@ -616,6 +651,8 @@ int main(void)
         cmocka_unit_test(test_kv_q0_modes_mask),
         cmocka_unit_test(test_assignment),
         cmocka_unit_test(test_file_good),
+        cmocka_unit_test(test_file_bom),
+        cmocka_unit_test(test_parse_list),
         cmocka_unit_test(test_file_errors),
         cmocka_unit_test(test_file_load_and_check),
         cmocka_unit_test(test_json_strings),

@@ -139,6 +139,11 @@ csv_num_result csv_parse_double(const char *s, double *out)
     return CSV_NUM_OK;
 }
 
+char *csv_skip_bom(char *line)
+{
+    return strncmp(line, "\xEF\xBB\xBF", 3) == 0 ? line + 3 : line;
+}
+
 void csv_reader_init(csv_reader *r, FILE *fp)
 {
     if (r == NULL) return;
@@ -158,8 +163,7 @@ csv_result csv_next(csv_reader *r)
     if (res == CSV_EOF) return res;
     ++r->line;
     if (res != CSV_OK) return res;
-    text = r->buf;
-    if (r->line == 1 && strncmp(text, "\xEF\xBB\xBF", 3) == 0) text += 3;
+    text = r->line == 1 ? csv_skip_bom(r->buf) : r->buf;
     return csv_split(text, r->cell, CSV_FIELDS_MAX, &r->n);
 }
 

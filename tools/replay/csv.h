@@ -51,6 +51,11 @@ csv_result csv_split(char *line, char **field, int max, int *nfield);
  *  CSV_NUM_OK. */
 csv_num_result csv_parse_double(const char *s, double *out);
 
+/** line past a UTF-8 byte order mark at its start, line itself without one. Editors
+ *  and spreadsheets write one at the start of a file: every host reader skips it on
+ *  its first line (and nowhere else: inside a file it is data). */
+char *csv_skip_bom(char *line);
+
 /** One reader: the stream, the number of the last line read, and its cells. */
 typedef struct {
     FILE *fp;

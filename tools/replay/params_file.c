@@ -49,7 +49,7 @@ static const key_desc keys[] = {
 
 #define NKEYS (sizeof keys / sizeof keys[0])
 /* Most list items any key takes, plus one so that "too many" is seen as such. */
-#define LIST_MAX (HPFC_MAX_DOF + 1)
+#define LIST_MAX (PARAMS_LIST_MAX + 1)
 
 static int fail(char *err, size_t errlen, const char *fmt, ...)
 {
@@ -86,8 +86,8 @@ static const double *field_cd(const hpfc_params *p, size_t off)
 }
 
 /* Splits s in place into items separated by commas (or '|' if bar) and/or blanks.
- * 0 on success; -1 for an empty item (",," or a leading/trailing separator); -2 for
- * more than max items. */
+ * 0 on success; -1 for an empty item (",," or a leading/trailing separator), with
+ * *count its 1-based position; -2 for more than max items. */
 static int split_list(char *s, char **tok, int max, int *count, int bar)
 {
     char *p = s;
@@ -98,7 +98,10 @@ static int split_list(char *s, char **tok, int max, int *count, int bar)
         char *start = p, *endtok, *q;
         char sep;
         while (*p != '\0' && !is_blank(*p) && *p != ',' && !(bar && *p == '|')) ++p;
-        if (p == start) return -1;
+        if (p == start) {
+            ++*count;
+            return -1;
+        }
         if (*count >= max) return -2;
         tok[(*count)++] = start;
         endtok = p;
@@ -108,7 +111,10 @@ static int split_list(char *s, char **tok, int max, int *count, int bar)
         if (sep == ',' || (bar && sep == '|')) {
             ++q;
             while (is_blank(*q)) ++q;
-            if (*q == '\0') return -1;
+            if (*q == '\0') {
+                ++*count;
+                return -1;
+            }
         }
         *endtok = '\0';
         if (sep == '\0') return 0;
@@ -116,29 +122,43 @@ static int split_list(char *s, char **tok, int max, int *count, int bar)
     }
 }
 
-/* Parses exactly want numbers from value into out. */
-static int parse_numbers(const char *key, char *value, double *out, int want,
-                         char *err, size_t errlen)
+int hpfc_params_parse_list(const char *value, double *out, int want, char *err,
+                           size_t errlen)
 {
+    char buf[PARAMS_FILE_LINE_MAX];
     char *tok[LIST_MAX];
     int cnt = 0, i, r;
-    r = split_list(value, tok, LIST_MAX, &cnt, 0);
-    if (r == -1) return fail(err, errlen, "%s: empty item in the list '%s'", key, value);
-    if (r == -2 || cnt != want) {
-        if (r == -2) {
-            return fail(err, errlen, "%s: expected %d number%s, got more than %d", key,
-                        want, want == 1 ? "" : "s", LIST_MAX);
-        }
-        return fail(err, errlen, "%s: expected %d number%s, got %d", key, want,
-                    want == 1 ? "" : "s", cnt);
+    if (value == NULL || out == NULL || want < 1 || want > PARAMS_LIST_MAX) {
+        return fail(err, errlen, "internal error: bad list request");
+    }
+    if (strlen(value) >= sizeof buf) return fail(err, errlen, "value too long");
+    strcpy(buf, value);
+    r = split_list(buf, tok, LIST_MAX, &cnt, 0);
+    if (r == -1) return fail(err, errlen, "empty item %d in the list '%s'", cnt, value);
+    if (r == -2) {
+        return fail(err, errlen, "expected %d number%s, got more than %d", want,
+                    want == 1 ? "" : "s", LIST_MAX);
+    }
+    if (cnt != want) {
+        return fail(err, errlen, "expected %d number%s, got %d", want, want == 1 ? "" : "s",
+                    cnt);
     }
     for (i = 0; i < cnt; ++i) {
         csv_num_result nr = csv_parse_double(tok[i], &out[i]);
         if (nr != CSV_NUM_OK) {
-            return fail(err, errlen, "%s: '%s': %s", key, tok[i], csv_num_result_str(nr));
+            return fail(err, errlen, "'%s': %s", tok[i], csv_num_result_str(nr));
         }
     }
     return 0;
+}
+
+/* Parses exactly want numbers from value into out; messages start with the key. */
+static int parse_numbers(const char *key, const char *value, double *out, int want,
+                         char *err, size_t errlen)
+{
+    char msg[PARAMS_FILE_LINE_MAX + 64];
+    if (hpfc_params_parse_list(value, out, want, msg, sizeof msg) == 0) return 0;
+    return fail(err, errlen, "%s: %s", key, msg);
 }
 
 static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
@@ -166,9 +186,13 @@ static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
         *mask = (unsigned)v;
         return 0;
     }
-    r = split_list(value, tok, 8, &cnt, 1);
-    if (r == -1) return fail(err, errlen, "%s: empty item in the list '%s'", key, value);
-    if (r == -2) return fail(err, errlen, "%s: too many items", key);
+    {
+        char text[PARAMS_FILE_LINE_MAX];
+        snprintf(text, sizeof text, "%s", value);
+        r = split_list(value, tok, 8, &cnt, 1);
+        if (r == -1) return fail(err, errlen, "%s: empty item %d in the list '%s'", key, cnt, text);
+        if (r == -2) return fail(err, errlen, "%s: too many items in the list '%s'", key, text);
+    }
     if (cnt == 1 && strcmp(tok[0], "none") == 0) {
         *mask = 0;
         return 0;
@@ -359,9 +383,11 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
         }
         if (r != CSV_OK) return fail(err, errlen, "%s:%ld: %s", name, lineno,
                                      csv_result_str(r));
-        hash = strchr(line, '#');
+        /* an editor's byte order mark, as the CSV reader takes it */
+        s = lineno == 1 ? csv_skip_bom(line) : line;
+        hash = strchr(s, '#');
         if (hash != NULL) *hash = '\0';
-        s = trim(line);
+        s = trim(s);
         if (*s == '\0') continue;
         eq = strchr(s, '=');
         if (eq == NULL) {

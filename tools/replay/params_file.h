@@ -11,6 +11,8 @@
 
 /** Longest line of a parameters file, in bytes, including the terminator. */
 #define PARAMS_FILE_LINE_MAX 1024
+/** Most numbers one list holds (q0 of the largest arm). */
+#define PARAMS_LIST_MAX HPFC_MAX_DOF
 
 /* Every function returns 0 on success and -1 on error, with a one-line message in err
  * (errlen bytes, may be 0; err may be NULL then). n is the arm's joint count
@@ -35,7 +37,8 @@ int hpfc_params_set_assignment(hpfc_params *p, int n, const char *assignment,
                                char *err, size_t errlen);
 
 /** Applies every "key = value" line of fp; name is used in messages ("name:line: ...").
- *  '#' starts a comment to the end of the line; blank lines are ignored. Unknown keys,
+ *  '#' starts a comment to the end of the line; blank lines are ignored; a UTF-8 byte
+ *  order mark at the start of the file is skipped, as csv_next does. Unknown keys,
  *  bad numbers, wrong counts, a key given twice, a line without '=' and an over-long
  *  line are errors. Either every line is applied or none. */
 int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
@@ -44,6 +47,16 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
 /** Opens path and reads it with hpfc_params_file_read. */
 int hpfc_params_file_load(const char *path, hpfc_params *p, int n, char *err,
                           size_t errlen);
+
+/** The list syntax of every number list of the host files, shared by the scenario
+ *  reader: exactly want (1..PARAMS_LIST_MAX) numbers, separated by a comma and/or
+ *  blanks, each a finite decimal number (csv_parse_double: no hex, inf or nan). An
+ *  empty item (",,", a leading or trailing comma) is an error. On error the message
+ *  names the problem and, for an empty item, its position in the whole list: "expected
+ *  3 numbers, got 2", "empty item 2 in the list '1,,2,3'", "'0x10': not a decimal
+ *  number"; it does not name a key. */
+int hpfc_params_parse_list(const char *value, double *out, int want, char *err,
+                           size_t errlen);
 
 /** hpfc_params_validate for n joints, with the name of the first bad field in err. */
 int hpfc_params_file_check(const hpfc_params *p, int n, char *err, size_t errlen);
