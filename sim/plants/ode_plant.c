@@ -30,6 +30,12 @@
 /* Emulated joint stop: the servo may close at most this fraction of the remaining
  * distance to the limit per internal step (an ERP for a stop ODE cannot express). */
 #define OP_LIMIT_GAIN 0.2
+/* A state the arm cannot be in: a joint this far past its limit (the stops are soft
+ * constraints, but they hold to well under a degree), or this many times faster than
+ * its rated speed (the servos are effort-limited velocity loops). Only a contact too
+ * deep or too stiff for the step, whose forces tear the joints apart, gets there. */
+#define OP_DIVERGED_PAST_LIMIT 0.1
+#define OP_DIVERGED_SPEED 3.0
 /* Normal-force floor of the friction slip estimate, N. */
 #define OP_N_FLOOR 1e-6
 /* Below this tangential speed the friction pyramid keeps ODE's own directions. */
@@ -85,6 +91,7 @@ typedef struct {
     double v_servo[HPFC_MAX_DOF];   /* the servo's lagged velocity reference */
     double t;
     sim_plant_state st;
+    int failed;                     /* 1 once the state diverged: every call fails */
 } op_impl;
 
 static int ode_ready = 0;
@@ -412,6 +419,30 @@ static int state_finite(const sim_plant_state *s)
     return 1;
 }
 
+/* 0, or -1 with the reason in p->err when the state is one the arm cannot be in. */
+static int check_diverged(sim_plant *p, const op_impl *o)
+{
+    const sim_plant_state *s = &o->st;
+    int i;
+    if (!state_finite(s)) return fail(p, "step: the simulation diverged (non-finite state)");
+    for (i = 0; i < o->n; ++i) {
+        const hpfc_joint *J = &o->chain.joint[i];
+        if (s->q[i] < J->lower - OP_DIVERGED_PAST_LIMIT || s->q[i] > J->upper + OP_DIVERGED_PAST_LIMIT) {
+            snprintf(p->err, sizeof p->err, "ode plant: the simulation diverged at t = %.3f s: joint %d "
+                     "at %.3g rad, beyond its limits [%.4g, %.4g] (a contact too deep or too stiff?)",
+                     o->t, i + 1, s->q[i], J->lower, J->upper);
+            return -1;
+        }
+        if (fabs(s->qd[i]) > OP_DIVERGED_SPEED * J->vel_max) {
+            snprintf(p->err, sizeof p->err, "ode plant: the simulation diverged at t = %.3f s: joint %d "
+                     "at %.3g rad/s, more than %g times its rated %.4g rad/s (a contact too deep or "
+                     "too stiff?)", o->t, i + 1, s->qd[i], OP_DIVERGED_SPEED, J->vel_max);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 static int op_step(sim_plant *p, const double *qd_cmd, double dt)
 {
     op_impl *o = (op_impl *)p->impl;
@@ -419,6 +450,7 @@ static int op_step(sim_plant *p, const double *qd_cmd, double dt)
     long nsub, k;
     int i, b;
     if (o == NULL || qd_cmd == NULL) return fail(p, "step: no plant or no command");
+    if (o->failed) return -1; /* p->err still says why */
     for (i = 0; i < o->n; ++i) {
         if (!isfinite(qd_cmd[i])) {
             snprintf(p->err, sizeof p->err, "ode plant: step: qd_cmd[%d] is not finite", i);
@@ -446,7 +478,12 @@ static int op_step(sim_plant *p, const double *qd_cmd, double dt)
     }
     o->t = t0 + dt;
     update_state(o);
-    if (!state_finite(&o->st)) return fail(p, "step: the simulation diverged (non-finite state)");
+    /* A diverged state is a plant fault, and stays one: handed on, a joint 10 rad past
+     * its limit reads as the controller refusing its input. */
+    if (check_diverged(p, o)) {
+        o->failed = 1;
+        return -1;
+    }
     return 0;
 }
 
@@ -454,6 +491,7 @@ static int op_read(sim_plant *p, sim_plant_state *s)
 {
     op_impl *o = (op_impl *)p->impl;
     if (o == NULL || s == NULL) return fail(p, "read: no plant or no state");
+    if (o->failed) return -1;
     *s = o->st;
     return 0;
 }

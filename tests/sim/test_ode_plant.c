@@ -1,7 +1,8 @@
 /* The ODE plant against physics worked out by hand: the velocity servo and its lag, the
  * effort limit against an inertia computed here from ROBOTS.md, holding against gravity,
  * contact force = k x penetration, the sensor's sign, Coulomb friction, the face's tilt
- * stiffness, an obstacle, a moving target, bad input and determinism. */
+ * stiffness, an obstacle, a moving target, bad input, a diverged state (a plant fault,
+ * also to the sim loop) and determinism. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -16,6 +17,8 @@
 
 #include "hpfc/robots.h"
 #include "plant.h"
+#include "scenario.h"
+#include "simloop.h"
 
 #define DT 0.001
 static const double paper_q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
@@ -590,6 +593,41 @@ static void test_bad_input(void **st)
     print_message("panda: %s\n", r.p.err);
 }
 
+/* The tool buried half a metre deep in a 1 m box (its centre where the default plate's
+ * is): the contact tears the arm apart within a step or two. That is the plant failing,
+ * once and for good, and the sim loop reports a plant fault - not the controller
+ * refusing a joint 10 rad past its limit (issue 12, defect 11). */
+static void test_diverged(void **st)
+{
+    static sim_scenario sc;
+    sim_result res;
+    rig r;
+    double cmd[7] = {0, 0, 0, 0, 0, 0, 0};
+    char err[256];
+    int k, rc = 0;
+    (void)st;
+    rig_init(&r);
+    r.scene.target.size[0] = r.scene.target.size[1] = r.scene.target.size[2] = 1.0;
+    rig_create(&r);
+    for (k = 0; k < 100 && rc == 0; ++k) rc = r.p.step(&r.p, cmd, DT);
+    assert_int_equal(rc, -1);
+    print_message("after %d steps: %s\n", k, r.p.err);
+    assert_non_null(strstr(r.p.err, "diverged"));
+    assert_int_equal(r.p.step(&r.p, cmd, DT), -1);
+    assert_int_equal(r.p.read(&r.p, &r.s), -1);
+    assert_non_null(strstr(r.p.err, "diverged"));
+    r.p.destroy(&r.p);
+
+    assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
+    assert_int_equal(sim_scenario_set(&sc, "target.size=1 1 1", err, sizeof err), 0);
+    assert_int_equal(sim_scenario_set(&sc, "run.duration=0.5", err, sizeof err), 0);
+    assert_int_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    assert_int_equal(sim_run(&sc, NULL, 0, &res, err, sizeof err), 0);
+    print_message("sim loop: %s\n", res.why);
+    assert_int_equal((int)res.end, (int)SIM_END_PLANT);
+    assert_non_null(strstr(res.why, "diverged"));
+}
+
 /* Press, slide and turn for a while; the states after every step are folded in. */
 static void scripted_run(sim_plant_state *out)
 {
@@ -687,6 +725,7 @@ int main(void)
         cmocka_unit_test(test_velocity_follow),
         cmocka_unit_test(test_effort_limit),
         cmocka_unit_test(test_joint_limits),
+        cmocka_unit_test(test_diverged),
         cmocka_unit_test(test_holds_against_gravity),
         cmocka_unit_test(test_press_stiffness_and_sensor_sign),
         cmocka_unit_test(test_friction_slide),
