@@ -1,6 +1,8 @@
-/* Scenario file reader: every key is typed and checked; an unknown section or key, a
- * bad number or a wrong count is an error naming the file and line. Positions in files
- * are in the work frame (origin at the TCP at q0, base axes) and stored in base frame. */
+/* Scenario file reader: every key is typed and checked against the range where its
+ * value means something; an unknown section or key, a bad number, a wrong count or a
+ * value out of range is an error naming the file, the line and the key. Positions in
+ * files are in the work frame (origin at the TCP at q0, base axes) and stored in base
+ * frame. */
 #include "scenario.h"
 
 #include <errno.h>
@@ -68,46 +70,52 @@ int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
 
 /* ---- value parsers ---- */
 
+/* The ranges of docs/scenarios.md. Every position of a file is in the work frame, whose
+ * origin is the TCP at q0: the Sawyer reaches 1.26 m from its base, so nothing it can
+ * touch lies farther than 2.5 m from there. A box (the target, an obstacle) is at most
+ * 2 m a side, about the arm's whole workspace: a bigger one can only bury the tool. */
+#define SC_REACH 3.0            /* m, any coordinate of a position or an offset */
+#define SC_SIZE_MAX 2.0         /* m, a box's full extent */
+#define SC_TURN 6.283185307179586 /* rad, an orientation or a keyframe rotation */
+#define SC_TIME_MAX 1e6         /* s, the longest run */
+#define SC_BIAS_MAX 1e4         /* N or N m, a sensor offset */
+#define SC_RANGE_MAX 1e5        /* N or N m, a sensor channel's range */
+#define SC_COM_MAX 1.0          /* m, the tool's centre of mass from the sensor */
+
+/* The list syntax of the params files (hpfc_params_parse_list): exactly want decimal
+ * numbers, separated by a comma and/or blanks. */
 static int parse_numbers(const char *v, double *out, int want, char *err, size_t errlen)
 {
-    const char *p = v;
-    int k = 0;
-    while (*p) {
-        char *end;
-        double x;
-        while (*p == ' ' || *p == '\t' || *p == ',') ++p;
-        if (!*p) break;
-        if (k == want) {
-            msg(err, errlen, "expected %d number%s, got more: '%s'", want, want > 1 ? "s" : "", v);
+    return hpfc_params_parse_list(v, out, want, err, errlen);
+}
+
+/* want numbers, each in [lo, hi]. */
+static int nums_in(const char *v, double *x, int want, double lo, double hi, char *err,
+                   size_t errlen)
+{
+    int i;
+    if (parse_numbers(v, x, want, err, errlen)) return -1;
+    for (i = 0; i < want; ++i)
+        if (x[i] < lo || x[i] > hi) {
+            if (want == 1) msg(err, errlen, "value %g outside [%g, %g]", x[i], lo, hi);
+            else msg(err, errlen, "item %d, %g, outside [%g, %g]", i + 1, x[i], lo, hi);
             return -1;
         }
-        errno = 0;
-        x = strtod(p, &end);
-        if (end == p || (*end && *end != ' ' && *end != '\t' && *end != ',')) {
-            msg(err, errlen, "not a number: '%s'", v);
-            return -1;
-        }
-        if (errno == ERANGE || !isfinite(x)) {
-            msg(err, errlen, "number out of range: '%s'", v);
-            return -1;
-        }
-        out[k++] = x;
-        p = end;
-    }
-    if (k != want) {
-        msg(err, errlen, "expected %d number%s, got %d: '%s'", want, want > 1 ? "s" : "", k, v);
-        return -1;
-    }
     return 0;
 }
 
 static int num1(const char *v, double *x, double lo, double hi, char *err, size_t errlen)
 {
-    if (parse_numbers(v, x, 1, err, errlen)) return -1;
-    if (*x < lo || *x > hi) {
-        msg(err, errlen, "value %g outside [%g, %g]", *x, lo, hi);
-        return -1;
-    }
+    return nums_in(v, x, 1, lo, hi, err, errlen);
+}
+
+/* The arm's own joint limits: the plant's, which a soft limit and q0 must lie within. */
+static int arm_limits(int j, double *lo, double *hi)
+{
+    hpfc_chain c;
+    if (hpfc_robot_sawyer(&c) != HPFC_OK || j < 0 || j >= c.n) return -1;
+    *lo = c.joint[j].lower;
+    *hi = c.joint[j].upper;
     return 0;
 }
 
@@ -119,16 +127,20 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
     double x[7];
     int i;
     if (!strcmp(key, "center")) {
-        if (parse_numbers(v, x, 3, err, errlen)) return -1;
+        if (nums_in(v, x, 3, -SC_REACH, SC_REACH, err, errlen)) return -1;
         for (i = 0; i < 3; ++i) b->center[i] = s->tcp0[i] + x[i];
         return 0;
     }
-    if (!strcmp(key, "rpy")) return parse_numbers(v, b->rpy, 3, err, errlen);
+    if (!strcmp(key, "rpy")) {
+        if (nums_in(v, x, 3, -SC_TURN, SC_TURN, err, errlen)) return -1;
+        memcpy(b->rpy, x, sizeof b->rpy);
+        return 0;
+    }
     if (!strcmp(key, "size")) {
         if (parse_numbers(v, x, 3, err, errlen)) return -1;
         for (i = 0; i < 3; ++i)
-            if (x[i] <= 0.0) {
-                msg(err, errlen, "size must be positive");
+            if (!(x[i] > 0.0 && x[i] <= SC_SIZE_MAX)) {
+                msg(err, errlen, "item %d, %g, outside (0, %g] m", i + 1, x[i], SC_SIZE_MAX);
                 return -1;
             }
         memcpy(b->size, x, sizeof b->size);
@@ -144,9 +156,16 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
     if (!strcmp(key, "key")) {
         /* t dx dy dz rx ry rz */
         if (parse_numbers(v, x, 7, err, errlen)) return -1;
-        if (x[0] < 0.0) {
-            msg(err, errlen, "keyframe time must be >= 0");
+        if (x[0] < 0.0 || x[0] > SC_TIME_MAX) {
+            msg(err, errlen, "keyframe time must be in [0, %g] s", SC_TIME_MAX);
             return -1;
+        }
+        for (i = 1; i < 7; ++i) {
+            double lim = i < 4 ? SC_REACH : SC_TURN;
+            if (fabs(x[i]) > lim) {
+                msg(err, errlen, "item %d, %g, outside [%g, %g]", i + 1, x[i], -lim, lim);
+                return -1;
+            }
         }
         if (sim_motion_add(&b->motion, x[0], &x[1])) {
             msg(err, errlen, "too many keyframes (max %d)", SIM_MAX_KEYS);
@@ -218,6 +237,11 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
     int i;
     if (!strcmp(sec, "run")) {
         if (!strcmp(key, "name")) {
+            /* cut, it would be another name (and possibly half a UTF-8 character) */
+            if (strlen(v) >= sizeof s->name) {
+                msg(err, errlen, "longer than %d bytes", (int)sizeof s->name - 1);
+                return -1;
+            }
             snprintf(s->name, sizeof s->name, "%s", v);
             return 0;
         }
@@ -245,8 +269,15 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             return 0;
         }
         if (!strcmp(key, "q0")) {
-            double q[7];
+            double q[7], lo, hi;
             if (parse_numbers(v, q, 7, err, errlen)) return -1;
+            /* the plant starts there: outside the arm's limits it cannot */
+            for (i = 0; i < 7; ++i)
+                if (arm_limits(i, &lo, &hi) || q[i] < lo || q[i] > hi) {
+                    msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]", i + 1,
+                        q[i], lo, hi);
+                    return -1;
+                }
             return move_work_frame(s, q, err, errlen);
         }
     } else if (!strcmp(sec, "controller")) {
@@ -278,7 +309,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
                 msg(err, errlen, "too many points (max %d)", SIM_MAX_WAYPOINTS);
                 return -1;
             }
-            if (parse_numbers(v, s->way[s->n_way], 2, err, errlen)) return -1;
+            if (nums_in(v, s->way[s->n_way], 2, -SC_REACH, SC_REACH, err, errlen)) return -1;
             s->n_way++;
             return 0;
         }
@@ -294,8 +325,11 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         if (!strcmp(key, "period")) return num1(v, &s->ref_period, 0.1, 1e6, err, errlen);
         if (!strcmp(key, "phase")) return num1(v, &s->ref_phase, -100.0, 100.0, err, errlen);
         if (!strcmp(key, "center")) {
+            if (nums_in(v, x, 2, -SC_REACH, SC_REACH, err, errlen)) return -1;
+            s->ref_center[0] = x[0];
+            s->ref_center[1] = x[1];
             s->ref_center_set = 1;
-            return parse_numbers(v, s->ref_center, 2, err, errlen);
+            return 0;
         }
         if (!strcmp(key, "yaw")) {
             if (!strcmp(v, "initial")) {
@@ -331,9 +365,13 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             for (i = 0; i < 3; ++i) arr[off + i] = d;
             return 0;
         }
-        if (!strcmp(key, "bias")) return parse_numbers(v, s->sensor.bias, 6, err, errlen);
+        if (!strcmp(key, "bias")) {
+            if (nums_in(v, x, 6, -SC_BIAS_MAX, SC_BIAS_MAX, err, errlen)) return -1;
+            for (i = 0; i < 6; ++i) s->sensor.bias[i] = x[i];
+            return 0;
+        }
         if (!strcmp(key, "range")) {
-            if (parse_numbers(v, x, 6, err, errlen)) return -1;
+            if (nums_in(v, x, 6, 0.0, SC_RANGE_MAX, err, errlen)) return -1;
             for (i = 0; i < 6; ++i) s->sensor.range[i] = x[i];
             return 0;
         }
@@ -342,7 +380,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
     } else if (!strcmp(sec, "metrics")) {
         if (!strcmp(key, "obstacle_area")) {
             double *a;
-            if (parse_numbers(v, x, 4, err, errlen)) return -1;
+            if (nums_in(v, x, 4, -SC_REACH, SC_REACH, err, errlen)) return -1;
             if (s->n_obst_area >= SIM_MAX_OBST) {
                 msg(err, errlen, "too many obstacle areas (max %d)", SIM_MAX_OBST);
                 return -1;
@@ -357,12 +395,20 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
     } else if (!strcmp(sec, "payload")) {
         if (!strcmp(key, "compensate")) {
             double d;
-            if (num1(v, &d, 0.0, 1.0, err, errlen)) return -1;
+            if (parse_numbers(v, &d, 1, err, errlen)) return -1;
+            if (d != 0.0 && d != 1.0) {
+                msg(err, errlen, "must be 0 or 1, not %g", d);
+                return -1;
+            }
             s->payload_comp = d != 0.0;
             return 0;
         }
         if (!strcmp(key, "mass")) return num1(v, &s->payload.mass, 0.0, 50.0, err, errlen);
-        if (!strcmp(key, "com")) return parse_numbers(v, s->payload.com, 3, err, errlen);
+        if (!strcmp(key, "com")) {
+            if (nums_in(v, x, 3, -SC_COM_MAX, SC_COM_MAX, err, errlen)) return -1;
+            memcpy(s->payload.com, x, sizeof s->payload.com);
+            return 0;
+        }
     } else if (!strcmp(sec, "mode")) {
         if (!strcmp(key, "retract_at")) return num1(v, &s->retract_at, 0.0, 1e6, err, errlen);
         if (!strcmp(key, "approach_at")) return num1(v, &s->approach_at, 0.0, 1e6, err, errlen);
@@ -370,10 +416,16 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         /* "J VALUE": joint J (1-based) of the controller's chain gets this limit */
         if (!strcmp(key, "soft_lower") || !strcmp(key, "soft_upper")) {
             int j;
+            double lo, hi;
             if (parse_numbers(v, x, 2, err, errlen)) return -1;
-            j = (int)x[0];
-            if (x[0] != (double)j || j < 1 || j > 7) {
+            if (!(x[0] >= 1.0 && x[0] <= 7.0) || x[0] != floor(x[0])) {
                 msg(err, errlen, "joint must be 1..7, not %g", x[0]);
+                return -1;
+            }
+            j = (int)x[0];
+            /* tighter limits for the controller: the arm's own are the outer bound */
+            if (arm_limits(j - 1, &lo, &hi) || x[1] < lo || x[1] > hi) {
+                msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]", j, x[1], lo, hi);
                 return -1;
             }
             if (!strcmp(key, "soft_lower")) s->soft_lower[j - 1] = x[1];
@@ -389,6 +441,17 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
     }
     msg(err, errlen, "unknown key '%s' in [%s]", key, sec);
     return -1;
+}
+
+/* "section.key: message" for a file's line (a --set quotes its whole assignment). The
+ * params reader's messages already start with the key's name: those of [controller]
+ * get the section only. "unknown key/section" messages name what they refuse. */
+static void key_msg(char *out, size_t n, const char *sec, const char *key, const char *e)
+{
+    size_t kl = strlen(key);
+    if (!strncmp(e, "unknown ", 8)) msg(out, n, "%s", e);
+    else if (!strcmp(sec, "controller") && !strncmp(e, key, kl) && e[kl] == ':') msg(out, n, "%s.%s", sec, e);
+    else msg(out, n, "%s.%s: %s", sec, key, e);
 }
 
 static char *trim(char *p)
@@ -422,9 +485,11 @@ int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errle
             fclose(fp);
             return -1;
         }
-        hash = strchr(line, '#');
+        /* an editor's byte order mark, as the CSV and params readers take it */
+        p = lineno == 1 ? csv_skip_bom(line) : line;
+        hash = strchr(p, '#');
         if (hash) *hash = 0;
-        p = trim(line);
+        p = trim(p);
         if (!*p) continue;
         if (*p == '[') {
             char *close = strchr(p, ']');
@@ -464,8 +529,11 @@ int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errle
             return -1;
         }
         *eq = 0;
-        if (set_key(s, sec, obst, trim(p), trim(eq + 1), e, sizeof e)) {
-            msg(err, errlen, "%s:%d: %s", path, lineno, e);
+        p = trim(p);
+        if (set_key(s, sec, obst, p, trim(eq + 1), e, sizeof e)) {
+            char ke[320];
+            key_msg(ke, sizeof ke, sec, p, e);
+            msg(err, errlen, "%s:%d: %s", path, lineno, ke);
             fclose(fp);
             return -1;
         }
@@ -532,13 +600,30 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
         return -1;
     }
     {
+        /* The controller's limits: a soft one where given, the arm's elsewhere. They must
+         * leave a range, and q0 must lie within them as far as hpfc_step accepts
+         * (q_margin), or the first period is refused as a controller fault. */
         int j;
-        for (j = 0; j < 7; ++j)
-            if (!isnan(s->soft_lower[j]) && !isnan(s->soft_upper[j]) &&
-                !(s->soft_lower[j] < s->soft_upper[j])) {
-                msg(err, errlen, "joint %d: soft_lower must be below soft_upper", j + 1);
+        for (j = 0; j < 7; ++j) {
+            double lo, hi;
+            if (arm_limits(j, &lo, &hi)) {
+                msg(err, errlen, "internal: Sawyer model failed");
                 return -1;
             }
+            if (!isnan(s->soft_lower[j])) lo = s->soft_lower[j];
+            if (!isnan(s->soft_upper[j])) hi = s->soft_upper[j];
+            if (!(lo < hi)) {
+                msg(err, errlen, "joint %d: the lower limit (%g rad) must be below the upper (%g rad) "
+                    "(joints.soft_lower, soft_upper, the arm's limits)", j + 1, lo, hi);
+                return -1;
+            }
+            if (s->q0[j] < lo - s->params.q_margin || s->q0[j] > hi + s->params.q_margin) {
+                msg(err, errlen, "run.q0: joint %d at %g rad is outside the controller's limits "
+                    "[%g, %g] (joints.soft_lower, soft_upper) by more than q_margin %g", j + 1,
+                    s->q0[j], lo, hi, s->params.q_margin);
+                return -1;
+            }
+        }
     }
     if (s->ref == SIM_REF_SPIRAL && !(s->ref_radius > s->ref_spacing)) {
         msg(err, errlen, "spiral radius (%g m) must exceed its spacing (%g m)", s->ref_radius,

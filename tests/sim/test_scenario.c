@@ -1,5 +1,6 @@
 /* Scenario files: the shipped ones load and pass their checks; every kind of bad input
- * is an error that names the file and the line; --set overrides reach every section. */
+ * (a number outside its grammar or its range, a bad list) is an error that names the
+ * file, the line and the key; --set overrides reach every section. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -91,18 +92,18 @@ static void test_errors(void **st)
     (void)st;
     expect_error("[run]\nduration = 5\nbogus = 1\n", "scenario_tmp.ini:3: unknown key 'bogus'");
     expect_error("[nosuch]\n", "scenario_tmp.ini:1: unknown section");
-    expect_error("[run]\nduration = abc\n", ":2: not a number");
-    expect_error("[run]\nduration = -1\n", ":2: value -1 outside");
-    expect_error("[run]\nduration = nan\n", ":2:");
+    expect_error("[run]\nduration = abc\n", ":2: run.duration: 'abc': not a decimal number");
+    expect_error("[run]\nduration = -1\n", ":2: run.duration: value -1 outside");
+    expect_error("[run]\nduration = nan\n", ":2: run.duration: 'nan': non-finite");
     expect_error("duration = 5\n", ":1: key before any [section]");
     expect_error("[run]\njust words\n", ":2: expected 'key = value'");
-    expect_error("[target]\nsize = 0.1 0.2\n", ":2: expected 3 numbers, got 2");
-    expect_error("[target]\nsize = 0.1 0.2 0.3 0.4\n", ":2: expected 3 numbers, got more");
-    expect_error("[run]\nplant = gazebo\n", ":2: plant must be ode or cvode");
+    expect_error("[target]\nsize = 0.1 0.2\n", ":2: target.size: expected 3 numbers, got 2");
+    expect_error("[target]\nsize = 0.1 0.2 0.3 0.4\n", ":2: target.size: expected 3 numbers, got 4");
+    expect_error("[run]\nplant = gazebo\n", ":2: run.plant: plant must be ode or cvode");
     expect_error("[controller]\neq = fuzzy\n", ":2:");
     expect_error("[controller]\nnot_a_param = 1\n", ":2:");
     expect_error("[run\n", ":1: bad section header");
-    expect_error("[target]\nkey = -1 0 0 0 0 0 0\n", ":2: keyframe time must be >= 0");
+    expect_error("[target]\nkey = -1 0 0 0 0 0 0\n", ":2: target.key: keyframe time must be in [0,");
     assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
     assert_int_not_equal(sim_scenario_load(&sc, "no/such/file.ini", err, sizeof err), 0);
     assert_non_null(strstr(err, "cannot open"));
@@ -136,6 +137,65 @@ static void test_overrides(void **st)
     /* work-frame positions are stored in the base frame */
     assert_int_equal(sim_scenario_set(&sc, "target.center=0.1 0 -0.02", err, sizeof err), 0);
     assert_true(fabs(sc.scene.target.center[0] - (sc.tcp0[0] + 0.1)) < 1e-12);
+}
+
+/* Issue 12, defect 11: every number in the grammar of the CSV and params readers and in
+ * the range where it means something, with the key and the line; the list syntax and
+ * the byte order mark of the params reader. */
+static void test_number_rules(void **st)
+{
+    (void)st;
+    /* the CSV grammar: no hex floats, no inf or nan */
+    expect_error("[run]\nduration = 0x1p3\n", ":2: run.duration: '0x1p3': not a decimal number");
+    expect_error("[target]\nsize = 0x1p-3 0.3 0.04\n", ":2: target.size: '0x1p-3': not a decimal number");
+    expect_error("[target]\ncenter = 0.08 inf 0\n", ":2: target.center: 'inf': non-finite");
+    /* empty items, named with the whole list, as in a params file */
+    expect_error("[target]\ncenter = 0.08,,0 -0.02\n",
+                 ":2: target.center: empty item 2 in the list '0.08,,0 -0.02'");
+    expect_error("[controller]\nK_eq = 1,,2,3\n", ":2: controller.K_eq: empty item 2 in the list '1,,2,3'");
+    /* sizes the plants can simulate, positions within the arm's reach */
+    expect_error("[target]\nsize = 1e3 1e3 1e3\n", ":2: target.size: item 1, 1000, outside (0, 2] m");
+    expect_error("[target]\nsize = 0.3 0 0.04\n", ":2: target.size: item 2, 0, outside (0, 2] m");
+    expect_error("[obstacle]\nsize = 0.05 0.05 2.5\n", ":2: obstacle.size: item 3, 2.5, outside (0, 2] m");
+    expect_error("[target]\ncenter = 0.08 0 -1e300\n", ":2: target.center: item 3, -1e+300, outside [-3, 3]");
+    expect_error("[target]\nrpy = 0 0 100\n", ":2: target.rpy: item 3, 100, outside");
+    expect_error("[target]\nkey = 1 0 0 5 0 0 0\n", ":2: target.key: item 4, 5, outside [-3, 3]");
+    expect_error("[target]\nkey = 1 0 0 0 0 0 9\n", ":2: target.key: item 7, 9, outside");
+    expect_error("[reference]\npoint = 5 0\n", ":2: reference.point: item 1, 5, outside [-3, 3]");
+    expect_error("[reference]\ncenter = 0 -4\n", ":2: reference.center: item 2, -4, outside");
+    expect_error("[metrics]\nobstacle_area = 0 0 9 1\n", ":2: metrics.obstacle_area: item 3, 9, outside");
+    expect_error("[sensor]\nbias = 0 0 1e9 0 0 0\n", ":2: sensor.bias: item 3, 1e+09, outside");
+    expect_error("[sensor]\nrange = 250 -1 1000 6 6 3.4\n", ":2: sensor.range: item 2, -1, outside [0,");
+    expect_error("[payload]\ncom = 0 0 2\n", ":2: payload.com: item 3, 2, outside [-1, 1]");
+    expect_error("[payload]\ncompensate = 0.5\n", ":2: payload.compensate: must be 0 or 1, not 0.5");
+    expect_error("[obstacle]\nk = 0\n", ":2: obstacle.k: value 0 outside [1, 1e+08]");
+    /* the arm's joints: q0 and the soft limits within the arm's own limits */
+    expect_error("[run]\nq0 = 0 0 0 4 0 0 0\n", ":2: run.q0: joint 4, 4 rad, outside the arm's limits");
+    expect_error("[joints]\nsoft_upper = 1 1e300\n",
+                 ":2: joints.soft_upper: joint 1, 1e+300 rad, outside the arm's limits [-3.0503, 3.0503]");
+    expect_error("[joints]\nsoft_lower = 2 -4\n", ":2: joints.soft_lower: joint 2, -4 rad, outside");
+    expect_error("[joints]\nsoft_lower = 1e300 0\n", ":2: joints.soft_lower: joint must be 1..7");
+    /* a name is kept whole or refused, never cut */
+    expect_error("[run]\nname = 0123456789012345678901234567890123456789012345678901234567890123\n",
+                 ":2: run.name: longer than 63 bytes");
+    /* the controller's limits must leave a range and hold q0 */
+    assert_int_equal(load_text("[joints]\nsoft_lower = 2 2.2736\n"), 0);
+    assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    assert_non_null(strstr(err, "joint 2: the lower limit (2.2736 rad) must be below the upper (2.2736 rad)"));
+    assert_int_equal(load_text("[joints]\nsoft_upper = 4 1.5\n"), 0);
+    assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    assert_non_null(strstr(err, "run.q0: joint 4 at 2.044 rad is outside the controller's limits"));
+    assert_int_equal(load_text("[joints]\nsoft_upper = 4 2.5\nsoft_lower = 4 1.9\n"), 0);
+    assert_int_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    /* a byte order mark starts the file as it may start a params file or a CSV log */
+    assert_int_equal(load_text("\xEF\xBB\xBF[run]\nduration = 5\n"), 0);
+    assert_true(sc.duration == 5.0);
+    expect_error("[run]\n\xEF\xBB\xBF" "duration = 5\n", ":2: unknown key");
+    /* what stays accepted: the bounds themselves, and blanks and commas as separators */
+    assert_int_equal(load_text("[target]\nsize = 2, 2, 0.04\ncenter = 0.08 0 -1.02\n"
+                               "rpy = 0, 0, 6.283185307179586\n"), 0);
+    assert_int_equal(load_text("[payload]\ncompensate = 1\ncom = 0, 0 , 0.005\n"), 0);
+    assert_true(sc.payload_comp == 1 && sc.payload.com[2] == 0.005);
 }
 
 /* Waypoints: rest to rest per segment, speed and acceleration bounds, continuous
@@ -220,6 +280,7 @@ int main(void)
         cmocka_unit_test(test_shipped),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_overrides),
+        cmocka_unit_test(test_number_rules),
         cmocka_unit_test(test_waypoint_path),
         cmocka_unit_test(test_q0_moves_work_frame),
     };
