@@ -3,7 +3,8 @@
  * - csv_next over the whole input (the reader hpfc-replay uses): the result of every
  *   line (OK, EOF, LONG, NUL, FIELDS, QUOTE) and its line number, and for an OK line the
  *   exact cells: split at every comma, blanks trimmed, one pair of quotes unwrapped, a
- *   UTF-8 BOM dropped on line 1, a CR before the LF dropped;
+ *   UTF-8 BOM dropped on line 1, a CR before the LF dropped; csv_skip_bom (the BOM rule
+ *   the params and scenario readers share) drops those three bytes and nothing else;
  * - csv_read_line with a small buffer (2..65 bytes, from the first byte): too long is
  *   refused, never cut;
  * - csv_parse_double on every cell, and on the first line as a whole: accepted only for
@@ -232,6 +233,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     cell[k] = '\0';
     check_number(cell);
+    /* the one BOM rule of every host reader: three bytes dropped, and only those */
+    FUZZ_CHECK(csv_skip_bom(cell) == cell + (k >= 3 && !memcmp(cell, "\xEF\xBB\xBF", 3) ? 3 : 0));
     FUZZ_CHECK(csv_parse_double(NULL, NULL) == CSV_NUM_EMPTY);
     return 0;
 }

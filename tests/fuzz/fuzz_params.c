@@ -7,7 +7,9 @@
  *   and writing every key back out (%.17g) and reading that gives the same parameters
  *   (encode(decode(x)) through the reader's own key table);
  * - one line read as a file and the same line given as --set KEY=VALUE agree: both
- *   refuse it, or both set the same values;
+ *   refuse it, or both set the same values (a UTF-8 BOM that starts the file is not part
+ *   of the line; --set never has one);
+ * - an empty item is reported with the whole list: the message quotes the value;
  * - the final validation never crashes and names what it refuses. */
 #include "fuzz.h"
 
@@ -132,6 +134,24 @@ static void check_file(const uint8_t *data, size_t size, int n)
     FUZZ_CHECK(rc == 0 || (rc == -1 && err[0] != '\0'));
 }
 
+/* A refusal for an empty item quotes the whole value, as it was given (trimmed): not
+ * the list as the split had cut it. */
+static void check_empty_item_message(const char *assignment, int rc, const char *err)
+{
+    const char *v = strchr(assignment, '=');
+    char val[PARAMS_FILE_LINE_MAX];
+    size_t l;
+    if (rc == 0 || v == NULL || strstr(err, "empty item") == NULL) return;
+    ++v;
+    while (*v == ' ' || *v == '\t') ++v;
+    l = strlen(v);
+    while (l > 0 && (v[l - 1] == ' ' || v[l - 1] == '\t')) --l;
+    if (l > 200) return; /* the message may be cut to err's size */
+    memcpy(val, v, l);
+    val[l] = '\0';
+    FUZZ_CHECK(strstr(err, val) != NULL);
+}
+
 /* One line as a file and as --set: the same verdict and the same values. */
 static void check_line(const char *line, size_t len, int n)
 {
@@ -147,9 +167,11 @@ static void check_line(const char *line, size_t len, int n)
     memcpy(&b, &def, sizeof b);
     {
         char buf[PARAMS_FILE_LINE_MAX];
-        memcpy(buf, line, len);
-        buf[len] = '\0';
+        size_t skip = len >= 3 && !memcmp(line, "\xEF\xBB\xBF", 3) ? 3 : 0;
+        memcpy(buf, line + skip, len - skip);
+        buf[len - skip] = '\0';
         ra = hpfc_params_set_assignment(&a, n, buf, err, sizeof err);
+        check_empty_item_message(buf, ra, err);
     }
     rb = read_mem(line, len, &b, n, err, sizeof err);
     FUZZ_CHECK(ra == rb);

@@ -3,7 +3,12 @@
  * - a refused file gives -1 and "PATH:..." in err; a file with a NUL byte is refused
  *   (a C string would silently cut that line);
  * - an accepted file gives finite numbers everywhere (the reference yaw may be NaN:
- *   "initial"), sizes > 0, counts within their arrays;
+ *   "initial"), counts within their arrays, and every number within the range
+ *   docs/scenarios.md gives it: positions within 3 m of the work frame, box sizes in
+ *   (0, 2] m, angles within 2 pi, q0 and the soft limits within the arm's limits, the
+ *   sensor's bias and range, the payload's centre of mass; and every number of an
+ *   accepted file is written in the decimal grammar (no hex, inf, nan) in lists without
+ *   empty items (a UTF-8 BOM may start the file);
  * - the file and --set agree: applying the file's "key = value" lines one by one as
  *   sim_scenario_set("section.key=value") gives the same scenario, and fails exactly
  *   when the file fails (for files without [obstacle] sections, which --set cannot
@@ -23,6 +28,7 @@
 #define SET_MAX 511     /* sim_scenario_set takes up to 511 characters */
 
 static sim_scenario def, a, b, t;
+static hpfc_chain arm;
 static int have_def;
 static char path[64];
 static int fd = -1;
@@ -32,6 +38,7 @@ static void setup(void)
     char err[256], tmpl[] = "/tmp/hpfc-fuzz-scenario.XXXXXX";
     if (have_def) return;
     FUZZ_CHECK(sim_scenario_default(&def, err, sizeof err) == 0);
+    FUZZ_CHECK(hpfc_robot_sawyer(&arm) == HPFC_OK);
     /* An unlinked temporary file, reopened by name through /proc: nothing is left
      * behind whatever ends the process. */
     fd = mkstemp(tmpl);
@@ -60,18 +67,46 @@ static int finite_all(const double *v, int n)
     return 1;
 }
 
-static void check_body(const sim_body *bd)
+/* The ranges of docs/scenarios.md ("Values"); positions are checked relative to the
+ * work frame's origin, with room for the round-off of moving them with run.q0. */
+#define REACH 3.0
+#define SIZE_MAX_M 2.0
+#define TURN 6.283185307179586
+#define SLACK 1e-9
+
+static int within(const double *v, int n, double lo, double hi)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        if (!(v[i] >= lo && v[i] <= hi)) return 0;
+    return 1;
+}
+
+/* A point x y z, or an area x0 y0 x1 y1 (n = 4), of the base frame: within the reach
+ * of the work frame's origin. */
+static int near_origin(const sim_scenario *s, const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        if (!(fabs(v[i] - s->tcp0[n == 4 ? i % 2 : i]) <= REACH + SLACK)) return 0;
+    return 1;
+}
+
+static void check_body(const sim_scenario *s, const sim_body *bd)
 {
     int k;
     FUZZ_CHECK(finite_all(bd->center, 3) && finite_all(bd->rpy, 3) && finite_all(bd->size, 3));
-    FUZZ_CHECK(bd->size[0] > 0.0 && bd->size[1] > 0.0 && bd->size[2] > 0.0);
+    FUZZ_CHECK(within(bd->size, 3, 1e-300, SIZE_MAX_M));
+    FUZZ_CHECK(near_origin(s, bd->center, 3) && within(bd->rpy, 3, -TURN, TURN));
     FUZZ_CHECK(isfinite(bd->k) && isfinite(bd->d) && isfinite(bd->k_rot) &&
                isfinite(bd->d_rot) && isfinite(bd->mu));
     FUZZ_CHECK(!isnan(bd->t_on) && !isnan(bd->t_off));
     FUZZ_CHECK(bd->motion.nkeys >= 0 && bd->motion.nkeys <= SIM_MAX_KEYS);
     for (k = 0; k < bd->motion.nkeys; ++k) {
-        FUZZ_CHECK(isfinite(bd->motion.key[k].t) && bd->motion.key[k].t >= 0.0);
-        FUZZ_CHECK(finite_all(bd->motion.key[k].d, 6));
+        FUZZ_CHECK(isfinite(bd->motion.key[k].t) && bd->motion.key[k].t >= 0.0 &&
+                   bd->motion.key[k].t <= 1e6);
+        FUZZ_CHECK(within(bd->motion.key[k].d, 3, -REACH, REACH) &&
+                   within(bd->motion.key[k].d + 3, 3, -TURN, TURN));
         if (k) FUZZ_CHECK(bd->motion.key[k - 1].t <= bd->motion.key[k].t); /* sorted */
     }
 }
@@ -87,18 +122,24 @@ static void check_loaded(const sim_scenario *s)
     FUZZ_CHECK((int)s->ref >= 0 && (int)s->ref < 16); /* one of the sim_ref_kind values */
     FUZZ_CHECK(isfinite(s->duration) && isfinite(s->plant_dt) && isfinite(s->bias_time));
     FUZZ_CHECK(finite_all(s->q0, HPFC_MAX_DOF));
+    for (i = 0; i < arm.n; ++i) {
+        const hpfc_joint *J = &arm.joint[i];
+        FUZZ_CHECK(s->q0[i] >= J->lower && s->q0[i] <= J->upper);
+        FUZZ_CHECK(isnan(s->soft_lower[i]) || (s->soft_lower[i] >= J->lower && s->soft_lower[i] <= J->upper));
+        FUZZ_CHECK(isnan(s->soft_upper[i]) || (s->soft_upper[i] >= J->lower && s->soft_upper[i] <= J->upper));
+    }
     FUZZ_CHECK(isfinite(p->Ts) && isfinite(p->Fz_ref) && finite_all(p->K_eq, 3) &&
                finite_all(p->W_eq, 3) && finite_all(p->q0, HPFC_MAX_DOF));
     FUZZ_CHECK(isfinite(s->ref_radius) && isfinite(s->ref_period) && isfinite(s->ref_phase));
-    FUZZ_CHECK(finite_all(s->ref_center, 2));
+    FUZZ_CHECK(finite_all(s->ref_center, 2) && within(s->ref_center, 2, -REACH, REACH));
     FUZZ_CHECK(!isinf(s->ref_yaw)); /* NaN means "initial" */
     FUZZ_CHECK(isfinite(s->ref_width) && isfinite(s->ref_height) && isfinite(s->ref_spacing) &&
                isfinite(s->ref_speed) && isfinite(s->ref_accel));
     FUZZ_CHECK(s->n_way >= 0 && s->n_way <= SIM_MAX_WAYPOINTS);
-    for (i = 0; i < s->n_way; ++i) FUZZ_CHECK(finite_all(s->way[i], 2));
-    check_body(&s->scene.target);
+    for (i = 0; i < s->n_way; ++i) FUZZ_CHECK(within(s->way[i], 2, -REACH, REACH));
+    check_body(s, &s->scene.target);
     FUZZ_CHECK(s->scene.nobst >= 0 && s->scene.nobst <= SIM_MAX_OBST);
-    for (i = 0; i < s->scene.nobst; ++i) check_body(&s->scene.obst[i]);
+    for (i = 0; i < s->scene.nobst; ++i) check_body(s, &s->scene.obst[i]);
     FUZZ_CHECK(isfinite(s->scene.tool_radius) && isfinite(s->scene.tool_length) &&
                isfinite(s->scene.tool_mass) && isfinite(s->scene.gravity) &&
                isfinite(s->scene.servo_tau) && isfinite(s->scene.dist_amp) &&
@@ -106,14 +147,15 @@ static void check_loaded(const sim_scenario *s)
     FUZZ_CHECK(isfinite(s->sensor.rate_hz) && finite_all(s->sensor.bias, 6) &&
                finite_all(s->sensor.noise, 6) && finite_all(s->sensor.resolution, 6) &&
                finite_all(s->sensor.range, 6) && isfinite(s->sensor.wc_hz));
+    FUZZ_CHECK(within(s->sensor.bias, 6, -1e4, 1e4) && within(s->sensor.range, 6, 0.0, 1e5));
     FUZZ_CHECK(s->n_obst_area >= 0 && s->n_obst_area <= SIM_MAX_OBST);
     for (i = 0; i < s->n_obst_area; ++i) {
-        FUZZ_CHECK(finite_all(s->obst_area[i], 4));
+        FUZZ_CHECK(finite_all(s->obst_area[i], 4) && near_origin(s, s->obst_area[i], 4));
         FUZZ_CHECK(s->obst_area[i][0] <= s->obst_area[i][2] &&
                    s->obst_area[i][1] <= s->obst_area[i][3]);
     }
     FUZZ_CHECK(s->payload_comp == 0 || s->payload_comp == 1);
-    FUZZ_CHECK(isfinite(s->payload.mass) && finite_all(s->payload.com, 3));
+    FUZZ_CHECK(isfinite(s->payload.mass) && within(s->payload.com, 3, -1.0, 1.0));
     FUZZ_CHECK(isfinite(s->Fz_stop) && isfinite(s->Fxy_stop));
     err[0] = '\0';
     i = sim_scenario_check(s, err, sizeof err);
@@ -132,7 +174,8 @@ static assign as[MAX_ASSIGN];
 static int known_section(const char *s)
 {
     static const char *const names[] = {"run", "controller", "reference", "target", "plant",
-                                        "sensor", "metrics", "safety", "payload"};
+                                        "sensor", "metrics", "safety", "payload", "mode",
+                                        "joints"};
     size_t i;
     for (i = 0; i < sizeof names / sizeof names[0]; ++i)
         if (!strcmp(s, names[i])) return 1;
@@ -157,6 +200,8 @@ static int to_assignments(const uint8_t *data, size_t size, int *n_out)
     size_t i = 0;
     int n = 0;
     *n_out = 0;
+    /* the loader skips a byte order mark at the start of the file; --set never has one */
+    if (size >= 3 && !memcmp(data, "\xEF\xBB\xBF", 3)) i = 3;
     while (i < size) {
         size_t k = 0;
         char *p, *eq, *hash, *key, *val, *dot;
@@ -198,6 +243,38 @@ static int to_assignments(const uint8_t *data, size_t size, int *n_out)
         *n_out = n;
     }
     return n;
+}
+
+/* Keys whose value is a word, not numbers; [controller] has the params reader's own
+ * syntax (modes, a track mask that may be 0x hex), fuzzed by fuzz_params. */
+static int numeric_key(const char *canon)
+{
+    static const char *const words[] = {"run.name", "run.plant", "reference.type",
+                                        "reference.start", "reference.yaw"};
+    size_t i;
+    if (!strncmp(canon, "controller.", 11)) return 0;
+    for (i = 0; i < sizeof words / sizeof words[0]; ++i)
+        if (!strcmp(canon, words[i])) return 0;
+    return 1;
+}
+
+/* An accepted number list: decimal characters only, and no empty item between,
+ * before or after its commas. */
+static void check_number_text(const assign *x)
+{
+    const char *v = strchr(x->text, '=') + 1, *p;
+    int seen = 0;
+    if (!numeric_key(x->canon)) return;
+    for (p = v; *p; ++p) {
+        FUZZ_CHECK(strchr("0123456789+-.eE \t,", *p) != NULL);
+        if (*p == ',') {
+            FUZZ_CHECK(seen);
+            seen = 0;
+        } else if (*p != ' ' && *p != '\t') {
+            seen = 1;
+        }
+    }
+    FUZZ_CHECK(seen);
 }
 
 static int set_ok(sim_scenario *s, const char *text)
@@ -298,6 +375,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (rc == 0) {
         FUZZ_CHECK(memcmp(&a, &b, sizeof a) == 0);
         check_last_wins(&a, n);
+        for (k = 0; k < n; ++k) check_number_text(&as[k]);
     }
     check_commute(n);
     return 0;
