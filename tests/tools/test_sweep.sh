@@ -168,17 +168,8 @@ check "a job not run is marked not_run" '[ "$(cat "$tmp/nr")" = "0003,5,-5,not_r
 # every job's metrics are kept: a run name with quotes, a backslash and a comma, and a
 # metric that is not a finite number (hpfc-sim's null)
 oddname="it's \"odd\" \\ a, b"
-cat > "$tmp/odd.spec" <<EOF
-[sweep]
-scenario = $scen
-hpfc_sim = $sim
-out = $tmp/odd
-[fixed]
-run.duration = 0.5
-run.name = $oddname
-[grid]
-controller.Fz_ref = 15 1e308
-EOF
+printf '[sweep]\nscenario = %s\nhpfc_sim = %s\nout = %s\n[fixed]\nrun.duration = 0.5\nrun.name = %s\n[grid]\ncontroller.Fz_ref = 15 1e308\n' \
+  "$scen" "$sim" "$tmp/odd" "$oddname" > "$tmp/odd.spec"
 $sw run "$tmp/odd.spec" > "$tmp/out" 2>&1; rc=$?
 $sw gather "$tmp/odd" > "$tmp/odd.csv" 2>&1
 cat > "$tmp/odd.py" <<'EOF'
