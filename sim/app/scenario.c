@@ -71,9 +71,10 @@ int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
 /* ---- value parsers ---- */
 
 /* The ranges of docs/scenarios.md. Every position of a file is in the work frame, whose
- * origin is the TCP at q0: the Sawyer reaches 1.26 m from its base, so nothing it can
- * touch lies farther than 2.5 m from there. A box (the target, an obstacle) is at most
- * 2 m a side, about the arm's whole workspace: a bigger one can only bury the tool. */
+ * origin is the TCP at q0: the Sawyer's TCP never gets farther than 1.41 m (the sum of
+ * its link offsets) from the base, so nothing it can touch lies farther than 2.8 m from
+ * there. A box (the target, an obstacle) is at most 2 m a side, about the arm's whole
+ * workspace: a bigger one can only bury the tool. */
 #define SC_REACH 3.0            /* m, any coordinate of a position or an offset */
 #define SC_SIZE_MAX 2.0         /* m, a box's full extent */
 #define SC_TURN 6.283185307179586 /* rad, an orientation or a keyframe rotation */
