@@ -47,6 +47,16 @@ static int col(char **cells, int n, const char *name)
     return -1;
 }
 
+static void free_samples(double *xs[NC], double *vs[NC], double *ys[NC])
+{
+    int i;
+    for (i = 0; i < NC; ++i) {
+        free(xs[i]);
+        free(vs[i]);
+        free(ys[i]);
+    }
+}
+
 static int cmp_d(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -214,6 +224,7 @@ int main(int argc, char **argv)
     fclose(fp);
     if (rows == 0) {
         fprintf(stderr, "hpfc-tune: %s: no data rows after the header: nothing to estimate\n", path);
+        free_samples(xs, vs, ys);
         return 2;
     }
     {
@@ -283,11 +294,7 @@ int main(int argc, char **argv)
                                                                : "u_plus below the reaching bound");
         json_end(&w);
     }
-    for (i = 0; i < NC; ++i) {
-        free(xs[i]);
-        free(vs[i]);
-        free(ys[i]);
-    }
+    free_samples(xs, vs, ys);
     if (output_close(stdout, "hpfc-tune", "standard output")) return 2;
     if (undetermined) {
         fprintf(stderr, "hpfc-tune: %s: no bound for every constraint that acted (fewer than %d "
