@@ -1,6 +1,7 @@
-/* Unit tests of the host tools' input parsers, tools/replay/csv.c and params_file.c:
- * the strict number parser, cell splitting, line reading (limits, CRLF, NUL), and every
- * key form, error and atomicity rule of parameter assignments and files. */
+/* Unit tests of the host layer of tools/replay: the input parsers csv.c and
+ * params_file.c (the strict number parser, cell splitting, line reading (limits, CRLF,
+ * NUL, BOM), every key form, error and atomicity rule of parameter assignments and
+ * files) and output.c (JSON that stays valid for any value, the output check). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -12,7 +13,11 @@
 
 #include "hpfc/params.h"
 
+#include <math.h>
+#include <stdlib.h>
+
 #include "csv.h"
+#include "output.h"
 #include "params_file.h"
 
 /* ------------------------------------------------------------ csv_parse_double */
@@ -316,9 +321,13 @@ static void test_kv_errors(void **state)
     kv_fails(7, "Ts.z", "1", "takes no .suffix");
     kv_fails(7, "K_eq", "1,2", "expected 3 numbers, got 2");
     kv_fails(7, "K_eq", "1,2,3,4", "expected 3 numbers, got 4");
-    kv_fails(7, "K_eq", "1,,2", "empty item");
-    kv_fails(7, "K_eq", "1,2,", "empty item");
-    kv_fails(7, "K_eq", ",1,2", "empty item");
+    /* the whole list and the empty item's place in it, not the list cut at the split */
+    kv_fails(7, "K_eq", "1,,2,3", "K_eq: empty item 2 in the list '1,,2,3'");
+    kv_fails(7, "K_eq", "1,2,", "K_eq: empty item 3 in the list '1,2,'");
+    kv_fails(7, "K_eq", ",1,2", "K_eq: empty item 1 in the list ',1,2'");
+    kv_fails(7, "K_eq", "1, ,2", "K_eq: empty item 2 in the list '1, ,2'");
+    kv_fails(7, "K_eq", "1 2 3 4 5 6 7 8 9", "K_eq: expected 3 numbers, got more than 8");
+    kv_fails(7, "K_eq", "0x1p3 1 1", "K_eq: '0x1p3': not a decimal number");
     kv_fails(7, "K_eq.q", "1", "unknown key 'K_eq.q'");
     kv_fails(7, "K_eq.a", "1 2", "expected 1 number");
     kv_fails(7, "q0", "1 2 3 4 5 6", "expected 7 numbers, got 6");
@@ -335,7 +344,7 @@ static void test_kv_errors(void **state)
     kv_fails(7, "track_mask", "0x", "not a number");
     kv_fails(7, "track_mask", "x,w", "unknown component 'w'");
     kv_fails(7, "track_mask", "x,none", "unknown component 'none'");
-    kv_fails(7, "track_mask", "x,,y", "empty item");
+    kv_fails(7, "track_mask", "x,,y", "track_mask: empty item 2 in the list 'x,,y'");
     kv_fails(0, "Ts", "1", "joint count");
     kv_fails(HPFC_MAX_DOF + 1, "Ts", "1", "joint count");
 }
@@ -448,6 +457,37 @@ static void file_fails(const char *text, const char *msg_part)
     assert_memory_equal(&p, &before, sizeof p);
 }
 
+/* A byte order mark at the start of a parameters file is skipped, as the CSV reader
+ * skips it; anywhere else it is part of a key, and refused. */
+static void test_file_bom(void **state)
+{
+    hpfc_params p;
+    char err[256] = "", line[8] = "\xEF\xBB\xBFx";
+    (void)state;
+    hpfc_params_default(&p);
+    assert_int_equal(read_text("\xEF\xBB\xBFTs = 0.01\nFz_ref = 12\n", &p, 7, err, sizeof err), 0);
+    assert_true(p.Ts == 0.01 && p.Fz_ref == 12.0);
+    assert_int_equal(read_text("\xEF\xBB\xBF# a comment first\n", &p, 7, err, sizeof err), 0);
+    assert_int_equal(read_text("Ts = 0.01\n\xEF\xBB\xBF" "Fz_ref = 12\n", &p, 7, err, sizeof err), -1);
+    assert_non_null(strstr(err, "test.params:2: unknown key"));
+    assert_ptr_equal(csv_skip_bom(line), line + 3);
+    assert_ptr_equal(csv_skip_bom(line + 3), line + 3);
+}
+
+static void test_parse_list(void **state)
+{
+    double v[PARAMS_LIST_MAX];
+    char err[256] = "";
+    (void)state;
+    assert_int_equal(hpfc_params_parse_list(" 1, 2 3 ,4", v, 4, err, sizeof err), 0);
+    assert_true(v[0] == 1.0 && v[1] == 2.0 && v[2] == 3.0 && v[3] == 4.0);
+    assert_int_equal(hpfc_params_parse_list("1,,2,3", v, 3, err, sizeof err), -1);
+    assert_string_equal(err, "empty item 2 in the list '1,,2,3'");
+    assert_int_equal(hpfc_params_parse_list("1 inf", v, 2, err, sizeof err), -1);
+    assert_non_null(strstr(err, "'inf': non-finite"));
+    assert_int_equal(hpfc_params_parse_list("1", v, PARAMS_LIST_MAX + 1, err, sizeof err), -1);
+}
+
 static void test_file_errors(void **state)
 {
     char longline[PARAMS_FILE_LINE_MAX + 20];
@@ -491,6 +531,108 @@ static void test_file_load_and_check(void **state)
     assert_non_null(strstr(err, "track_mask"));
 }
 
+
+/* ------------------------------------------------------------ output.c */
+
+static char *json_buf;
+static size_t json_len;
+
+static json_writer *json_open(json_writer *w)
+{
+    FILE *f;
+    free(json_buf);
+    json_buf = NULL;
+    f = open_memstream(&json_buf, &json_len);
+    assert_non_null(f);
+    json_begin(w, f);
+    return w;
+}
+
+/* Ends the object and compares the text written. */
+static void json_expect(json_writer *w, const char *want)
+{
+    json_end(w);
+    assert_int_equal(fclose(w->f), 0);
+    assert_string_equal(json_buf, want);
+}
+
+static void test_json_strings(void **state)
+{
+    json_writer w;
+    (void)state;
+    json_string(json_open(&w), "name", "a\"b\\c/d\n\r\t\b\f\x01\x1f\x7f" "e");
+    json_expect(&w, "{\"name\":\"a\\\"b\\\\c/d\\n\\r\\t\\b\\f\\u0001\\u001f\\u007fe\"}\n");
+    /* well-formed UTF-8 passes; every byte of an ill-formed sequence becomes U+FFFD */
+    json_string(json_open(&w), "ok", "\xc3\xa9\xe2\x82\xac\xf0\x9f\x99\x82");
+    json_string(&w, "stray", "\xff" "a\x80");
+    json_string(&w, "cut", "\xc3");
+    json_string(&w, "overlong", "\xc0\xaf\xe0\x80\x80");
+    json_string(&w, "surrogate", "\xed\xa0\x80");
+    json_string(&w, "too_big", "\xf4\x90\x80\x80");
+    json_string(&w, "none", NULL);
+    json_expect(&w, "{\"ok\":\"\xc3\xa9\xe2\x82\xac\xf0\x9f\x99\x82\",\"stray\":\"\\ufffda\\ufffd\","
+                    "\"cut\":\"\\ufffd\",\"overlong\":\"\\ufffd\\ufffd\\ufffd\\ufffd\\ufffd\","
+                    "\"surrogate\":\"\\ufffd\\ufffd\\ufffd\","
+                    "\"too_big\":\"\\ufffd\\ufffd\\ufffd\\ufffd\",\"none\":null}\n");
+}
+
+static void test_json_numbers_and_nesting(void **state)
+{
+    json_writer w;
+    const double v[3] = {1.5, NAN, -INFINITY};
+    (void)state;
+    json_number(json_open(&w), "big", 1e308 * 10.0, 6);
+    json_number(&w, "nan", NAN, 6);
+    json_number(&w, "max", 1e308, 6);
+    json_number(&w, "third", 1.0 / 3.0, 3);
+    json_int(&w, "i", -3);
+    json_uint(&w, "u", 18446744073709551615ull);
+    json_bool(&w, "b", 1);
+    json_numbers(&w, "v", v, 3, 6);
+    json_object(&w, "o");
+    json_array(&w, "e");
+    json_close(&w);
+    json_object(&w, "p");
+    json_bool(&w, "f", 0);
+    json_expect(&w, "{\"big\":null,\"nan\":null,\"max\":1e+308,\"third\":0.333,\"i\":-3,"
+                    "\"u\":18446744073709551615,\"b\":true,\"v\":[1.5,null,null],"
+                    "\"o\":{\"e\":[],\"p\":{\"f\":false}}}\n");
+    /* deeper than the writer keeps: that container is null, the text still JSON */
+    {
+        int i;
+        json_open(&w);
+        for (i = 0; i < JSON_DEPTH_MAX + 2; ++i) json_object(&w, "x");
+        json_int(&w, "lost", 1);
+        for (i = 0; i < 3; ++i) json_close(&w);
+        json_int(&w, "kept", 2);
+        /* seven objects fill the eight levels; the eighth is null and the two inside it
+         * and "lost" are left out; three closes come back to the seventh */
+        json_expect(&w, "{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":{\"x\":null,"
+                        "\"kept\":2}}}}}}}}\n");
+    }
+}
+
+static void test_output_close(void **state)
+{
+    FILE *f;
+    (void)state;
+    f = fopen("/dev/null", "w");
+    assert_non_null(f);
+    fputs("fine\n", f);
+    assert_int_equal(output_close(f, "test", "/dev/null"), 0);
+    /* the error of a full device shows at the flush of the buffered text */
+    f = fopen("/dev/full", "w");
+    assert_non_null(f);
+    fputs("lost\n", f);
+    assert_int_equal(output_close(f, "test", "/dev/full"), -1);
+    /* a write that failed earlier counts even when the last flush has nothing to do */
+    f = fopen("/dev/full", "w");
+    assert_non_null(f);
+    assert_int_equal(setvbuf(f, NULL, _IONBF, 0), 0);
+    assert_true(fputs("lost\n", f) == EOF);
+    assert_int_equal(output_close(f, "test", "/dev/full"), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -509,8 +651,13 @@ int main(void)
         cmocka_unit_test(test_kv_q0_modes_mask),
         cmocka_unit_test(test_assignment),
         cmocka_unit_test(test_file_good),
+        cmocka_unit_test(test_file_bom),
+        cmocka_unit_test(test_parse_list),
         cmocka_unit_test(test_file_errors),
         cmocka_unit_test(test_file_load_and_check),
+        cmocka_unit_test(test_json_strings),
+        cmocka_unit_test(test_json_numbers_and_nesting),
+        cmocka_unit_test(test_output_close),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
