@@ -429,14 +429,23 @@ hpfc_rt_reason hpfc_rt_run(hpfc_rt_loop *L, const volatile sig_atomic_t *stop_fl
     return r;
 }
 
+/* A JSON number, or null when x is not finite (JSON has no inf or nan). */
+static void json_num(FILE *f, const char *name, double x, int prec, int comma)
+{
+    if (isfinite(x)) (void)fprintf(f, "\"%s\":%.*g%s", name, prec, x, comma ? "," : "");
+    else (void)fprintf(f, "\"%s\":null%s", name, comma ? "," : "");
+}
+
 static void hist_json(FILE *f, const char *name, const hpfc_rt_hist *h)
 {
-    (void)fprintf(f, "\"%s\":{\"count\":%llu,\"min_us\":%.3f,\"mean_us\":%.3f,\"p50_us\":%.3f,"
-                     "\"p99_us\":%.3f,\"p999_us\":%.3f,\"max_us\":%.3f}",
-                  name, (unsigned long long)h->count, (double)h->min_ns * 1e-3,
-                  h->count ? h->sum_ns / (double)h->count * 1e-3 : 0.0,
-                  hpfc_rt_hist_percentile(h, 0.50) * 1e-3, hpfc_rt_hist_percentile(h, 0.99) * 1e-3,
-                  hpfc_rt_hist_percentile(h, 0.999) * 1e-3, (double)h->max_ns * 1e-3);
+    (void)fprintf(f, "\"%s\":{\"count\":%llu,", name, (unsigned long long)h->count);
+    json_num(f, "min_us", (double)h->min_ns * 1e-3, 6, 1);
+    json_num(f, "mean_us", h->count ? h->sum_ns / (double)h->count * 1e-3 : 0.0, 6, 1);
+    json_num(f, "p50_us", hpfc_rt_hist_percentile(h, 0.50) * 1e-3, 6, 1);
+    json_num(f, "p99_us", hpfc_rt_hist_percentile(h, 0.99) * 1e-3, 6, 1);
+    json_num(f, "p999_us", hpfc_rt_hist_percentile(h, 0.999) * 1e-3, 6, 1);
+    json_num(f, "max_us", (double)h->max_ns * 1e-3, 6, 0);
+    (void)fprintf(f, "}");
 }
 
 void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s)
@@ -444,7 +453,8 @@ void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s)
     (void)fprintf(f, "{\"reason\":\"%s\",\"controller_status\":\"%s\",\"cycles\":%llu,"
                      "\"overruns\":%llu,\"max_overrun_streak\":%llu,\"skipped_periods\":%llu,"
                      "\"sensor_stale_cycles\":%llu,\"joint_stale_cycles\":%llu,\"nonfinite_cmds\":%llu,"
-                     "\"guard_clamps\":%llu,\"invalid_samples\":%llu,\"sensor_frozen_cycles\":%llu,\"sensor_overrange_cycles\":%llu,\"fast_stop\":%d,\"max_abs_cmd\":%.6g,\"t_stop_begin\":%.6g,\"t_end\":%.6g,",
+                     "\"guard_clamps\":%llu,\"invalid_samples\":%llu,\"sensor_frozen_cycles\":%llu,"
+                     "\"sensor_overrange_cycles\":%llu,\"fast_stop\":%d,",
                   hpfc_rt_reason_str(s->reason), hpfc_status_str(s->ctrl_status),
                   (unsigned long long)s->cycles, (unsigned long long)s->overruns,
                   (unsigned long long)s->max_overrun_streak, (unsigned long long)s->skipped_periods,
@@ -452,9 +462,12 @@ void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s)
                   (unsigned long long)s->nonfinite_cmds, (unsigned long long)s->guard_clamps,
                   (unsigned long long)s->invalid_samples,
                   (unsigned long long)s->sensor_frozen_cycles,
-                  (unsigned long long)s->sensor_overrange_cycles, s->fast_stop, s->max_abs_cmd, s->t_stop_begin, s->t_end);
+                  (unsigned long long)s->sensor_overrange_cycles, s->fast_stop);
+    json_num(f, "max_abs_cmd", s->max_abs_cmd, 6, 1);
+    json_num(f, "t_stop_begin", s->t_stop_begin, 6, 1);
+    json_num(f, "t_end", s->t_end, 6, 1);
     hist_json(f, "wake_latency", &s->wake_latency);
     (void)fprintf(f, ",");
     hist_json(f, "compute", &s->compute);
-    (void)fprintf(f, "}\n");
+    (void)fprintf(f, "}");
 }

@@ -153,7 +153,8 @@ hpfc_rt_reason hpfc_rt_run(hpfc_rt_loop *L, const volatile sig_atomic_t *stop_fl
 /** Percentile (0..1) of a histogram, ns. */
 double hpfc_rt_hist_percentile(const hpfc_rt_hist *h, double p);
 
-/** Prints the statistics as one JSON object. */
+/** Prints the statistics as one JSON object, without a line end (it is embedded in a
+ *  caller's object); a non-finite figure is null. */
 void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s);
 
 #endif

@@ -200,7 +200,15 @@ int main(int argc, char **argv)
      * (and the README's promise holds); a cell network needs the interface's address. */
     if (!o.local && is_loopback(o.saddr) && is_loopback(o.raddr)) o.local = "127.0.0.1";
     if (hpfc_robot_sawyer(&chain) != HPFC_OK || hpfc_kin_fk(&chain, sc.q0, &tcp0) != HPFC_OK) return 3;
-    if (hpfc_init(&ctrl, &chain, &sc.params, NULL) != HPFC_OK) return 2;
+    {
+        const char *bad = NULL;
+        hpfc_status st = hpfc_init(&ctrl, &chain, &sc.params, &bad);
+        if (st != HPFC_OK) {
+            fprintf(stderr, "hpfc-run: controller parameters: %s%s%s\n", hpfc_status_str(st),
+                    bad ? ": " : "", bad ? bad : "");
+            return 2;
+        }
+    }
     (void)hpfc_sensor_mount_from_chain(&chain, &mount);
     lim.n = chain.n;
     for (i = 0; i < chain.n; ++i) {
