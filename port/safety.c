@@ -60,7 +60,13 @@ void hpfc_guard_step(hpfc_guard *g, const double *qdd, double dt, hpfc_guard_out
     const int n = g->lim.n;
     int i;
     out->flags = 0;
-    if (!(dt > 0.0) || !isfinite(dt)) dt = 0.0;
+    /* Integrating over a period of 1e308 s, or -1 s, makes q infinite or runs it
+     * backwards: such a clock is a fault, and the output holds while the stop starts. */
+    if (dt != 0.0 && !(dt > 0.0 && dt <= HPFC_GUARD_DT_MAX)) {
+        out->flags |= HPFC_GUARD_BAD_DT;
+        hpfc_guard_stop(g);
+        dt = 0.0;
+    }
     if (!g->stopping) {
         int ok = qdd != NULL;
         for (i = 0; ok && i < n; ++i)

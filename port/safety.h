@@ -22,8 +22,14 @@ enum {
     HPFC_GUARD_NONFINITE = 1 << 2,    /**< qdd_c was not finite: the guard stopped */
     HPFC_GUARD_STOPPING = 1 << 3,     /**< ramping to zero */
     HPFC_GUARD_STOPPED = 1 << 4,      /**< ramp finished, command is zero */
-    HPFC_GUARD_FAST = 1 << 5          /**< the stop is the fast one (at a_max) */
+    HPFC_GUARD_FAST = 1 << 5,         /**< the stop is the fast one (at a_max) */
+    HPFC_GUARD_BAD_DT = 1 << 6        /**< dt was negative, not finite or above
+                                           HPFC_GUARD_DT_MAX: held, and the stop began */
 };
+
+/** The longest period the guard integrates, s: the core's own bound on Ts (params.c).
+ *  A longer one means a stalled caller or a broken clock, not a period. */
+#define HPFC_GUARD_DT_MAX 1.0
 
 typedef struct {
     hpfc_limits lim;
@@ -49,7 +55,10 @@ int hpfc_limits_check(const hpfc_limits *lim);
 int hpfc_guard_init(hpfc_guard *g, const hpfc_limits *lim, const double *q);
 
 /** One period of length dt: v += qdd dt within the limits (or the stop ramp). A NULL or
- *  non-finite qdd starts a stop. */
+ *  non-finite qdd starts a stop. dt = 0 holds the command (no time passed); a dt that
+ *  is negative, not finite or above HPFC_GUARD_DT_MAX holds it too, sets
+ *  HPFC_GUARD_BAD_DT and starts the stop (the ramp, or the fast stop under way), so
+ *  that the output stays finite and within the limits whatever the clock says. */
 void hpfc_guard_step(hpfc_guard *g, const double *qdd, double dt, hpfc_guard_out *out);
 
 /** Starts the stop ramp (idempotent): every joint ramps linearly from its command at the

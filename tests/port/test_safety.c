@@ -1,8 +1,8 @@
 /* The command guard: velocity and acceleration limits hold for any input, a non-finite
  * or missing qdd starts the stop, the stop ramps every joint to zero within its time,
  * the fast stop decelerates every joint at exactly its a_max (rest after |v|/a_max, the
- * shortest stop the limits allow), and the position command integrates the velocity
- * command. */
+ * shortest stop the limits allow), the position command integrates the velocity
+ * command, and a period that is not one (1e308 s, -1 s, NaN) is refused. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -270,6 +270,45 @@ static void test_fast_stop_random(void **st)
     }
 }
 
+/* Issue 12: a period of 1e308 s made the position command infinite. A dt that is not a
+ * period (negative, not finite, above HPFC_GUARD_DT_MAX) holds the output, is flagged
+ * and starts the stop; the next good periods ramp to rest, everything finite. */
+static void test_bad_dt(void **st)
+{
+    static const double bad[] = {1e308, 1e300, 1.0 + 1e-9, -1.0, -1e-300, INFINITY, -INFINITY, NAN};
+    hpfc_limits l = lim7();
+    hpfc_guard g;
+    hpfc_guard_out o, before;
+    double q0[7] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7}, qdd[7] = {4, 4, 4, 4, 4, 4, 4};
+    size_t b;
+    int k, i;
+    (void)st;
+    for (b = 0; b < sizeof bad / sizeof bad[0]; ++b) {
+        assert_int_equal(hpfc_guard_init(&g, &l, q0), 0);
+        for (k = 0; k < 10; ++k) hpfc_guard_step(&g, qdd, 0.02, &before); /* v = 0.8 */
+        hpfc_guard_step(&g, qdd, bad[b], &o);
+        assert_true(o.flags & HPFC_GUARD_BAD_DT);
+        assert_true(o.flags & HPFC_GUARD_STOPPING);
+        for (i = 0; i < 7; ++i) {
+            assert_true(isfinite(o.q[i]) && isfinite(o.v[i]));
+            assert_true(o.v[i] == before.v[i] && o.q[i] == before.q[i]); /* held */
+        }
+        for (k = 0; k < 100 && !(o.flags & HPFC_GUARD_STOPPED); ++k) {
+            hpfc_guard_step(&g, qdd, 0.02, &o);
+            assert_false(o.flags & HPFC_GUARD_BAD_DT);
+            for (i = 0; i < 7; ++i) assert_true(isfinite(o.q[i]) && fabs(o.v[i]) <= 0.8);
+        }
+        assert_true(o.flags & HPFC_GUARD_STOPPED);
+    }
+    /* the longest period is still one; no time passing is no fault */
+    assert_int_equal(hpfc_guard_init(&g, &l, q0), 0);
+    hpfc_guard_step(&g, qdd, HPFC_GUARD_DT_MAX, &o);
+    assert_false(o.flags & (HPFC_GUARD_BAD_DT | HPFC_GUARD_STOPPING));
+    assert_true(fabs(o.v[0] - 1.0) < 1e-12);               /* v_max of joint 0 */
+    hpfc_guard_step(&g, qdd, 0.0, &o);
+    assert_int_equal(o.flags, 0u);
+}
+
 static void test_null_and_bad_limits(void **st)
 {
     hpfc_limits l = lim7();
@@ -303,6 +342,7 @@ int main(void)
         cmocka_unit_test(test_fast_vs_ramp),
         cmocka_unit_test(test_ramp_to_fast),
         cmocka_unit_test(test_fast_stop_random),
+        cmocka_unit_test(test_bad_dt),
         cmocka_unit_test(test_null_and_bad_limits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
