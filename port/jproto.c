@@ -1,6 +1,7 @@
 /* HPJ v1 without sockets or clocks: the byte layout of docs/joint-udp-protocol.md, the
- * strict checks a datagram must pass before any field of it is used, and the two
- * sides' sequence rules. Pure functions of their arguments, so the tests drive them. */
+ * strict checks a datagram must pass before any field of it is used, the two sides'
+ * sequence rules and the robot side's pinned peer and limits. Pure functions of their
+ * arguments, so the tests and the fuzzer drive them. */
 #include "jproto.h"
 
 #include <string.h>
@@ -28,6 +29,8 @@ const char *hpfc_jproto_rc_str(int rc)
     case HPFC_JPROTO_R_STALE: return "echo too old";
     case HPFC_JPROTO_R_REORDERED: return "older than the last accepted";
     case HPFC_JPROTO_R_DUPLICATE: return "duplicate of the last accepted";
+    case HPFC_JPROTO_R_FOREIGN: return "not from the pinned controller";
+    case HPFC_JPROTO_R_LIMIT: return "beyond the arm's limits";
     default: return "?";
     }
 }
@@ -361,7 +364,121 @@ int hpfc_jproto_robot_accept(hpfc_jproto_robot *r, const hpfc_jproto_cmd *c)
     r->have_last = 1;
     r->last_echo = c->echo_cycle;
     r->last_seq = c->seq;
+    /* As KUKA RSI and Franka do on a limit violation: refuse and stop, never clamp a
+     * command whose sender has lost track of the arm. */
+    if (hpfc_jproto_robot_within(r, c, NULL) != HPFC_JPROTO_OK) {
+        hpfc_jproto_robot_stop(r, HPFC_JPROTO_STOP_LIMIT);
+        return HPFC_JPROTO_R_LIMIT;
+    }
     return HPFC_JPROTO_OK;
+}
+
+static double absd(double x)
+{
+    return x < 0.0 ? -x : x;
+}
+
+/* Written as !(x <= bound): a NaN is beyond every limit. */
+int hpfc_jproto_robot_within(const hpfc_jproto_robot *r, const hpfc_jproto_cmd *c, int *joint)
+{
+    const hpfc_jproto_limits *L = &r->lim;
+    const double slack = 1.0 + HPFC_JPROTO_LIMIT_TOL;
+    int i, pos = (c->flags & HPFC_JPROTO_CF_POSITION) != 0;
+    if (joint) *joint = -1;
+    if (!r->limited) return HPFC_JPROTO_OK;
+    for (i = 0; i < c->n && i < HPFC_JPROTO_MAX_N; ++i) {
+        double v = c->v[i];
+        int bad;
+        if (!pos) {
+            bad = L->v_max[i] > 0.0 && !(absd(v) <= L->v_max[i] * slack);
+        } else {
+            bad = L->q_min[i] < L->q_max[i] && !(v >= L->q_min[i] - HPFC_JPROTO_LIMIT_TOL &&
+                                                 v <= L->q_max[i] + HPFC_JPROTO_LIMIT_TOL);
+            if (!bad && L->v_max[i] > 0.0 && L->cycle_s > 0.0)
+                bad = !r->have_q || !(absd(v - r->q[i]) <= L->v_max[i] * L->cycle_s *
+                                                              (double)r->max_age * slack);
+        }
+        if (bad) {
+            if (joint) *joint = i;
+            return HPFC_JPROTO_R_LIMIT;
+        }
+    }
+    return HPFC_JPROTO_OK;
+}
+
+int hpfc_jproto_robot_set_limits(hpfc_jproto_robot *r, const hpfc_jproto_limits *lim)
+{
+    int i;
+    if (!r) return HPFC_JPROTO_E_ARG;
+    if (!lim) {
+        r->limited = 0;
+        memset(&r->lim, 0, sizeof r->lim);
+        return HPFC_JPROTO_OK;
+    }
+    if (!all_finite(&lim->cycle_s, 1) || lim->cycle_s < 0.0 ||
+        !all_finite(lim->v_max, HPFC_JPROTO_MAX_N) || !all_finite(lim->q_min, HPFC_JPROTO_MAX_N) ||
+        !all_finite(lim->q_max, HPFC_JPROTO_MAX_N))
+        return HPFC_JPROTO_E_ARG;
+    for (i = 0; i < HPFC_JPROTO_MAX_N; ++i)
+        if (lim->v_max[i] < 0.0 || lim->q_min[i] > lim->q_max[i]) return HPFC_JPROTO_E_ARG;
+    r->lim = *lim;
+    r->limited = 1;
+    return HPFC_JPROTO_OK;
+}
+
+void hpfc_jproto_robot_note_q(hpfc_jproto_robot *r, const double *q)
+{
+    int i;
+    if (!r || !q) return;
+    for (i = 0; i < r->n; ++i) r->q[i] = q[i];
+    r->have_q = 1;
+}
+
+void hpfc_jproto_robot_set_peer(hpfc_jproto_robot *r, const hpfc_jproto_endpoint *peer)
+{
+    if (!r) return;
+    memset(&r->peer, 0, sizeof r->peer);
+    r->pinned = r->pin_fixed = peer != NULL;
+    if (peer) {
+        r->peer.addr = peer->addr;
+        r->peer.port = peer->port;
+    }
+}
+
+int hpfc_jproto_robot_source(const hpfc_jproto_robot *r, const hpfc_jproto_endpoint *src)
+{
+    if (!r || !src) return HPFC_JPROTO_E_ARG;
+    if (!r->pinned) return HPFC_JPROTO_OK;
+    return src->addr == r->peer.addr && src->port == r->peer.port ? HPFC_JPROTO_OK
+                                                                  : HPFC_JPROTO_R_FOREIGN;
+}
+
+int hpfc_jproto_robot_rx(hpfc_jproto_robot *r, const hpfc_jproto_endpoint *src,
+                         const uint8_t *buf, size_t len, hpfc_jproto_cmd *out)
+{
+    hpfc_jproto_cmd c;
+    int rc = hpfc_jproto_robot_source(r, src);
+    if (rc != HPFC_JPROTO_OK) return rc;
+    rc = hpfc_jproto_decode_cmd(buf, len, r->n, &c);
+    if (rc != HPFC_JPROTO_OK) return rc;
+    if (out) *out = c;
+    /* The first well-formed command, fresh or not (the handshake is neither), names
+     * the controller of the session; nothing from the network changes it after. */
+    if (!r->pinned) {
+        r->pinned = 1;
+        r->peer.addr = src->addr;
+        r->peer.port = src->port;
+    }
+    return hpfc_jproto_robot_accept(r, &c);
+}
+
+void hpfc_jproto_robot_end_session(hpfc_jproto_robot *r)
+{
+    hpfc_jproto_robot_restart(r);
+    if (!r->pin_fixed) {
+        r->pinned = 0;
+        memset(&r->peer, 0, sizeof r->peer);
+    }
 }
 
 int hpfc_jproto_robot_following(const hpfc_jproto_robot *r)

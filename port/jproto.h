@@ -1,6 +1,7 @@
 /* HPJ v1, the joint-streaming protocol over UDP (docs/joint-udp-protocol.md), without
  * sockets or clocks: CRC-32, strict encode/decode of the state and command messages, the
- * controller's cycle tracker and the robot side's command acceptance and miss counter. */
+ * controller's cycle tracker, and the robot side's session: the pinned controller,
+ * command acceptance within the arm's limits, the miss counter. */
 #ifndef HPFC_JPROTO_H
 #define HPFC_JPROTO_H
 
@@ -52,7 +53,10 @@ typedef enum {
     HPFC_JPROTO_R_FUTURE = -20,    /**< echo_cycle is a cycle not sent yet */
     HPFC_JPROTO_R_STALE = -21,     /**< echo_cycle is older than the last max_age cycles */
     HPFC_JPROTO_R_REORDERED = -22, /**< echo_cycle older than the last accepted one's */
-    HPFC_JPROTO_R_DUPLICATE = -23  /**< same echo_cycle as the last accepted, seq not newer */
+    HPFC_JPROTO_R_DUPLICATE = -23, /**< same echo_cycle as the last accepted, seq not newer */
+    HPFC_JPROTO_R_FOREIGN = -24,   /**< not from the pinned controller: dropped undecoded */
+    HPFC_JPROTO_R_LIMIT = -25      /**< fresh and in order but beyond the arm's limits:
+                                        refused, and the robot side stops */
 } hpfc_jproto_rc;
 
 /** A short constant description of any hpfc_jproto_rc ("ok", "bad crc", ...); "?" if
@@ -138,8 +142,34 @@ typedef enum {
     HPFC_JPROTO_STOP_NONE = 0,
     HPFC_JPROTO_STOP_MISSED = 1,    /**< missed reached max_missed */
     HPFC_JPROTO_STOP_REQUEST = 2,   /**< a command carried the stop bit */
-    HPFC_JPROTO_STOP_FAULT = 3      /**< the robot side stopped itself (drive fault, ...) */
+    HPFC_JPROTO_STOP_FAULT = 3,     /**< the robot side stopped itself (drive fault, ...) */
+    HPFC_JPROTO_STOP_LIMIT = 4      /**< a command beyond the arm's limits (R_LIMIT) */
 } hpfc_jproto_stop_reason;
+
+/** A datagram's source, or the controller the robot side is pinned to: an IPv4 address
+ *  and a UDP port, compared field by field as the caller gives them (the server keeps
+ *  both in network byte order). */
+typedef struct {
+    uint32_t addr;
+    uint16_t port;
+} hpfc_jproto_endpoint;
+
+/** Relative tolerance of the velocity and position-step limits, and the absolute one
+ *  (rad) of the position range: the controller's own guard clamps to exactly the limit,
+ *  and the round-off of a conversion must not stop the arm. */
+#define HPFC_JPROTO_LIMIT_TOL 1e-6
+
+/** The arm's limits as the robot side enforces them on the commands it accepts. A joint
+ *  is checked only where its numbers say so: v_max > 0, q_min < q_max, cycle_s > 0. */
+typedef struct {
+    double v_max[HPFC_JPROTO_MAX_N];    /**< rad/s: |velocity command| <= v_max (1 + tol);
+                                             with cycle_s, a position command at most
+                                             v_max cycle_s max_age (1 + tol) from the last
+                                             state's position */
+    double q_min[HPFC_JPROTO_MAX_N];    /**< rad: position commands within */
+    double q_max[HPFC_JPROTO_MAX_N];    /**<   [q_min - tol, q_max + tol] */
+    double cycle_s;                     /**< the robot cycle, s */
+} hpfc_jproto_limits;
 
 typedef struct {
     uint8_t n;
@@ -154,6 +184,13 @@ typedef struct {
     hpfc_jproto_stop_reason reason;
     int have_last;              /**< last_echo/last_seq hold the last accepted command */
     uint32_t last_echo, last_seq;
+    int pinned;                 /**< peer is the controller of this session */
+    int pin_fixed;              /**< peer was configured: a session end keeps it */
+    hpfc_jproto_endpoint peer;
+    int limited;                /**< lim is enforced */
+    hpfc_jproto_limits lim;
+    int have_q;                 /**< q holds the positions of the last state sent */
+    double q[HPFC_JPROTO_MAX_N];
 } hpfc_jproto_robot;
 
 /** n 1..7, max_age 1..2^31-1 (0: the default 2), max_missed >= 1 (0: the default 20);
@@ -169,13 +206,43 @@ uint32_t hpfc_jproto_robot_begin_cycle(hpfc_jproto_robot *r);
 int hpfc_jproto_robot_check(const hpfc_jproto_robot *r, const hpfc_jproto_cmd *c);
 /** Checks a decoded command and applies it: on HPFC_JPROTO_OK it resets missed, arms
  *  the counter and becomes the last accepted command. The stop bit stops the robot side at
- *  once whatever the result, n mismatch excepted (stopping is always safe). */
+ *  once whatever the result, n mismatch excepted (stopping is always safe). A command
+ *  that passes the rules but not hpfc_jproto_robot_within counts for the rules as one
+ *  accepted (the link is alive), is not followed, stops the robot side
+ *  (HPFC_JPROTO_STOP_LIMIT) and returns HPFC_JPROTO_R_LIMIT. */
 int hpfc_jproto_robot_accept(hpfc_jproto_robot *r, const hpfc_jproto_cmd *c);
+/** The limits without side effects: HPFC_JPROTO_OK, or HPFC_JPROTO_R_LIMIT and *joint
+ *  (may be NULL) the first joint beyond them. Without limits set, always OK; a position
+ *  command before any hpfc_jproto_robot_note_q is beyond a step limit. */
+int hpfc_jproto_robot_within(const hpfc_jproto_robot *r, const hpfc_jproto_cmd *c, int *joint);
+/** Sets the limits commands are checked against (NULL: none). HPFC_JPROTO_E_ARG for a
+ *  negative or non-finite number, or q_min > q_max. */
+int hpfc_jproto_robot_set_limits(hpfc_jproto_robot *r, const hpfc_jproto_limits *lim);
+/** The positions (n of them) of the state just sent, for the position-step limit. */
+void hpfc_jproto_robot_note_q(hpfc_jproto_robot *r, const double *q);
+
+/** Pins the session to a configured controller: from then on only its datagrams are
+ *  looked at, and a session end keeps it. NULL: learn it (the default). */
+void hpfc_jproto_robot_set_peer(hpfc_jproto_robot *r, const hpfc_jproto_endpoint *peer);
+/** HPFC_JPROTO_OK when a datagram from src is to be decoded: no controller pinned yet,
+ *  or src is it; HPFC_JPROTO_R_FOREIGN otherwise. No side effect. */
+int hpfc_jproto_robot_source(const hpfc_jproto_robot *r, const hpfc_jproto_endpoint *src);
+/** One received datagram, as the robot side takes it: from another source than the
+ *  pinned controller, HPFC_JPROTO_R_FOREIGN before anything is decoded or changed; else
+ *  decoded for our n (a failure's code, nothing changed); a well-formed command pins its
+ *  source when none is pinned, then goes through hpfc_jproto_robot_accept, whose result
+ *  is returned. *out (may be NULL) gets the command whenever it decoded. */
+int hpfc_jproto_robot_rx(hpfc_jproto_robot *r, const hpfc_jproto_endpoint *src,
+                         const uint8_t *buf, size_t len, hpfc_jproto_cmd *out);
+/** Ends the session (a robot-side action, never a datagram's): a restart that also
+ *  releases a learned pin, so that the next well-formed command pins a new controller. */
+void hpfc_jproto_robot_end_session(hpfc_jproto_robot *r);
 /** 1 when commands are followed: armed and not stopped. */
 int hpfc_jproto_robot_following(const hpfc_jproto_robot *r);
 /** Stops with a reason of the robot side's own (a fault); keeps the first reason. */
 void hpfc_jproto_robot_stop(hpfc_jproto_robot *r, hpfc_jproto_stop_reason reason);
-/** Clears stopped, reason and missed, disarms until the next accepted command. */
+/** Clears stopped, reason and missed, disarms until the next accepted command; the
+ *  pinned controller stays. */
 void hpfc_jproto_robot_restart(hpfc_jproto_robot *r);
 
 #endif

@@ -1,11 +1,13 @@
 /* Robot side of HPJ v1 over UDP: the socket half around hpfc_jproto_robot. Every
- * datagram is checked in full before use; the peer is learned from well-formed commands
- * so that a controller can make itself known; no heap in the receive path. */
+ * datagram is checked in full before use, and only the session's controller (pinned at
+ * its first well-formed command, or configured) is listened to; no heap in the receive
+ * path. */
 #include "jproto_server.h"
 
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/socket.h>
@@ -48,6 +50,14 @@ static int parse_addr(const char *a, uint16_t port, struct sockaddr_in *out)
     return inet_pton(AF_INET, a, &out->sin_addr) == 1 ? 0 : -1;
 }
 
+static hpfc_jproto_endpoint endpoint(const struct sockaddr_in *a)
+{
+    hpfc_jproto_endpoint e;
+    e.addr = a->sin_addr.s_addr;
+    e.port = a->sin_port;
+    return e;
+}
+
 int hpfc_jproto_server_open(hpfc_jproto_server *s, const hpfc_jproto_server_config *cfg)
 {
     struct sockaddr_in local;
@@ -55,9 +65,12 @@ int hpfc_jproto_server_open(hpfc_jproto_server *s, const hpfc_jproto_server_conf
     if (!s) return HPFC_PORT_E_ARG;
     memset(s, 0, sizeof *s);
     s->fd = -1;
+    s->limit_joint = -1;
     if (!cfg || hpfc_jproto_robot_init(&s->robot, cfg->n, cfg->max_age, cfg->max_missed,
-                                  cfg->first_cycle) != HPFC_JPROTO_OK) {
-        (void)snprintf(s->err, sizeof s->err, "jproto server: n 1..7, max_age < 2^31 needed");
+                                  cfg->first_cycle) != HPFC_JPROTO_OK ||
+        hpfc_jproto_robot_set_limits(&s->robot, &cfg->limits) != HPFC_JPROTO_OK) {
+        (void)snprintf(s->err, sizeof s->err,
+                       "jproto server: n 1..7, max_age < 2^31, finite limits >= 0 needed");
         return HPFC_PORT_E_ARG;
     }
     if (parse_addr(cfg->bind_addr ? cfg->bind_addr : "127.0.0.1", cfg->port, &local) != 0 ||
@@ -66,7 +79,10 @@ int hpfc_jproto_server_open(hpfc_jproto_server *s, const hpfc_jproto_server_conf
         (void)snprintf(s->err, sizeof s->err, "jproto server: bad address or peer port");
         return HPFC_PORT_E_ARG;
     }
-    s->peer_fixed = s->have_peer = cfg->peer_addr != NULL;
+    if (cfg->peer_addr) {
+        hpfc_jproto_endpoint e = endpoint(&s->peer);
+        hpfc_jproto_robot_set_peer(&s->robot, &e);
+    }
     hold(&s->cmd, cfg->n);
 
     fd = socket(AF_INET, SOCK_DGRAM, 0);
@@ -120,7 +136,8 @@ int hpfc_jproto_server_poll(hpfc_jproto_server *s)
         struct sockaddr_in src;
         socklen_t sl = (socklen_t)sizeof src;
         hpfc_jproto_cmd m;
-        int rc, was;
+        hpfc_jproto_endpoint e;
+        int rc, was, pinned;
         ssize_t r = recvfrom(s->fd, s->rx, sizeof s->rx, 0, (struct sockaddr *)&src, &sl);
         if (r < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK) break;
@@ -129,20 +146,21 @@ int hpfc_jproto_server_poll(hpfc_jproto_server *s)
             return HPFC_PORT_E_IO;
         }
         ++s->stats.rx;
-        rc = hpfc_jproto_decode_cmd(s->rx, (size_t)r, s->robot.n, &m);
-        if (rc != HPFC_JPROTO_OK) {
-            ++s->stats.rejected;
-            s->last_reject = rc;
+        if (sl < (socklen_t)sizeof src || src.sin_family != AF_INET) {
+            ++s->stats.rejected;      /* no IPv4 source to pin or to compare */
             continue;
         }
-        /* Well formed for our n: its source is the controller, fresh or not, so that a
-         * controller that has seen no state yet can make itself known. */
-        if (!s->peer_fixed && sl >= (socklen_t)sizeof src && src.sin_family == AF_INET) {
-            s->peer = src;
-            s->have_peer = 1;
-        }
+        e = endpoint(&src);
+        pinned = s->robot.pinned;
         was = s->robot.stopped;
-        rc = hpfc_jproto_robot_accept(&s->robot, &m);
+        rc = hpfc_jproto_robot_rx(&s->robot, &e, s->rx, (size_t)r, &m);
+        if (rc == HPFC_JPROTO_R_FOREIGN) {
+            /* another process: nothing of it is read, and the session is not its */
+            ++s->stats.foreign;
+            s->last_foreign = src;
+            continue;
+        }
+        if (!pinned && s->robot.pinned) s->peer = src;
         note_stop(s, was);
         switch (rc) {
         case HPFC_JPROTO_OK:
@@ -150,10 +168,19 @@ int hpfc_jproto_server_poll(hpfc_jproto_server *s)
             any = 1;
             take(s, &m);
             break;
-        case HPFC_JPROTO_R_FUTURE: ++s->stats.future; s->last_reject = rc; break;
-        case HPFC_JPROTO_R_STALE: ++s->stats.stale; s->last_reject = rc; break;
-        default: ++s->stats.dup_or_reordered; s->last_reject = rc; break;
+        case HPFC_JPROTO_R_FUTURE: ++s->stats.future; break;
+        case HPFC_JPROTO_R_STALE: ++s->stats.stale; break;
+        case HPFC_JPROTO_R_REORDERED: case HPFC_JPROTO_R_DUPLICATE:
+            ++s->stats.dup_or_reordered;
+            break;
+        case HPFC_JPROTO_R_LIMIT:
+            ++s->stats.over_limit;
+            (void)hpfc_jproto_robot_within(&s->robot, &m, &s->limit_joint);
+            s->limit_value = s->limit_joint >= 0 ? m.v[s->limit_joint] : 0.0;
+            break;
+        default: ++s->stats.rejected; break;   /* failed to decode */
         }
+        if (rc != HPFC_JPROTO_OK) s->last_reject = rc;
     }
     return any ? HPFC_PORT_OK : HPFC_PORT_NO_DATA;
 }
@@ -167,6 +194,14 @@ int hpfc_jproto_server_send_state(hpfc_jproto_server *s, const double *q, const 
     int i, rc, was, miss;
     if (!s || s->fd < 0) return HPFC_PORT_E_STATE;
     if (!q || !qd) return HPFC_PORT_E_ARG;
+    for (i = 0; i < s->robot.n; ++i)
+        if (!isfinite(q[i]) || !isfinite(qd[i])) {
+            /* a robot side that cannot say where the arm is must not move it */
+            ++s->stats.bad_states;
+            hpfc_jproto_server_stop(s, HPFC_JPROTO_STOP_FAULT);
+            (void)snprintf(s->err, sizeof s->err, "jproto server: joint %d state not finite", i + 1);
+            return HPFC_PORT_E_ARG;
+        }
     memset(&st, 0, sizeof st);
     st.n = s->robot.n;
     for (i = 0; i < st.n; ++i) {
@@ -181,6 +216,7 @@ int hpfc_jproto_server_send_state(hpfc_jproto_server *s, const double *q, const 
     miss = s->robot.sent && s->robot.armed && !s->robot.accepted_now;
     was = s->robot.stopped;
     st.cycle = hpfc_jproto_robot_begin_cycle(&s->robot);
+    hpfc_jproto_robot_note_q(&s->robot, q);
     if (miss) ++s->stats.missed_cycles;
     note_stop(s, was);
     st.missed = s->robot.missed;
@@ -191,7 +227,7 @@ int hpfc_jproto_server_send_state(hpfc_jproto_server *s, const double *q, const 
         (void)snprintf(s->err, sizeof s->err, "jproto server: state: %s", hpfc_jproto_rc_str(rc));
         return HPFC_PORT_E_ARG;
     }
-    if (!s->have_peer) return HPFC_PORT_NO_DATA;
+    if (!s->robot.pinned) return HPFC_PORT_NO_DATA;
     w = sendto(s->fd, s->tx, len, 0, (const struct sockaddr *)&s->peer, sizeof s->peer);
     if (w < 0 || (size_t)w != len) {
         ++s->stats.send_errors;
@@ -229,6 +265,20 @@ void hpfc_jproto_server_restart(hpfc_jproto_server *s)
     if (!s) return;
     hpfc_jproto_robot_restart(&s->robot);
     hold(&s->cmd, s->robot.n);
+}
+
+void hpfc_jproto_server_end_session(hpfc_jproto_server *s)
+{
+    if (!s) return;
+    hpfc_jproto_robot_end_session(&s->robot);
+    hold(&s->cmd, s->robot.n);
+}
+
+int hpfc_jproto_server_peer(const hpfc_jproto_server *s, struct sockaddr_in *out)
+{
+    if (!s || !s->robot.pinned) return 0;
+    if (out) *out = s->peer;
+    return 1;
 }
 
 uint32_t hpfc_jproto_server_missed(const hpfc_jproto_server *s)

@@ -8,6 +8,7 @@
 #include <cmocka.h>
 
 #include <arpa/inet.h>
+#include <math.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <string.h>
@@ -615,6 +616,231 @@ static void test_robot_misses_and_stop(void **st)
     assert_int_equal(r.reason, HPFC_JPROTO_STOP_FAULT);
 }
 
+/* ---- robot side: the session's controller and the arm's limits ---- */
+
+static hpfc_jproto_endpoint ep(uint32_t addr, uint16_t port)
+{
+    hpfc_jproto_endpoint e;
+    memset(&e, 0, sizeof e);
+    e.addr = addr;
+    e.port = port;
+    return e;
+}
+
+static size_t enc_cmd(const hpfc_jproto_cmd *c, uint8_t *b)
+{
+    size_t len = 0;
+    assert_int_equal(hpfc_jproto_encode_cmd(c, b, HPFC_JPROTO_CMD_MAX_LEN, &len), HPFC_JPROTO_OK);
+    return len;
+}
+
+/* The handshake: a zero command whose echo is half the counter away. */
+static hpfc_jproto_cmd hello_cmd(uint32_t cycle, uint32_t seq)
+{
+    hpfc_jproto_cmd c = rcmd(cycle + 0x80000000u, seq, 0);
+    c.v[0] = c.v[1] = 0.0;
+    return c;
+}
+
+/* Issue 12: any process could take the session over with one well-formed command. The
+ * first well-formed command pins its source (address and port); after that nothing
+ * another source sends is decoded or changes anything, stop requests included, until
+ * the robot side itself ends the session. */
+static void test_robot_pin(void **st)
+{
+    static const uint32_t lo = 0x0100007Fu, lo2 = 0x0200007Fu;   /* 127.0.0.1, .2 */
+    const hpfc_jproto_endpoint a = ep(lo, 4000), same_addr = ep(lo, 4001),
+                               same_port = ep(lo2, 4000);
+    const hpfc_jproto_endpoint *others[2] = {&same_addr, &same_port};
+    hpfc_jproto_robot r, before;
+    hpfc_jproto_cmd c, out;
+    uint8_t b[HPFC_JPROTO_CMD_MAX_LEN];
+    size_t len;
+    int k;
+    (void)st;
+    assert_int_equal(hpfc_jproto_robot_init(&r, 2, 2, 20, 0), HPFC_JPROTO_OK);
+    assert_false(r.pinned);
+    assert_int_equal(hpfc_jproto_robot_source(&r, &same_addr), HPFC_JPROTO_OK);
+    assert_int_equal(hpfc_jproto_robot_source(&r, NULL), HPFC_JPROTO_E_ARG);
+    /* what fails a check of the format pins nobody: a bad CRC, another n */
+    c = hello_cmd(0, 0);
+    len = enc_cmd(&c, b);
+    b[len - 1] ^= 1u;
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &same_addr, b, len, NULL), HPFC_JPROTO_E_CRC);
+    c.n = 3;
+    len = enc_cmd(&c, b);
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &same_addr, b, len, NULL), HPFC_JPROTO_E_N_MISMATCH);
+    assert_false(r.pinned);
+    /* the handshake from a: refused as of the future, but a is the session's controller */
+    c = hello_cmd(0, 0);
+    len = enc_cmd(&c, b);
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &a, b, len, &out), HPFC_JPROTO_R_FUTURE);
+    assert_cmd_eq(&out, &c);
+    assert_true(r.pinned);
+    assert_false(r.pin_fixed);
+    assert_true(r.peer.addr == lo && r.peer.port == 4000);
+    assert_int_equal(hpfc_jproto_robot_begin_cycle(&r), 0);
+    /* the same address from another port, another address from the same port: a fresh
+     * command, a stop request, 1e300 rad/s, garbage. Not one is looked at. */
+    memcpy(&before, &r, sizeof r);
+    for (k = 0; k < 2; ++k) {
+        c = rcmd(0, 1, 0);
+        assert_int_equal(hpfc_jproto_robot_rx(&r, others[k], b, enc_cmd(&c, b), NULL),
+                         HPFC_JPROTO_R_FOREIGN);
+        c = rcmd(0, 2, HPFC_JPROTO_CF_STOP);
+        assert_int_equal(hpfc_jproto_robot_rx(&r, others[k], b, enc_cmd(&c, b), NULL),
+                         HPFC_JPROTO_R_FOREIGN);
+        c = rcmd(0, 3, 0);
+        c.v[0] = 1e300;
+        assert_int_equal(hpfc_jproto_robot_rx(&r, others[k], b, enc_cmd(&c, b), NULL),
+                         HPFC_JPROTO_R_FOREIGN);
+        assert_int_equal(hpfc_jproto_robot_rx(&r, others[k], b, 3, NULL), HPFC_JPROTO_R_FOREIGN);
+    }
+    assert_memory_equal(&before, &r, sizeof r);
+    /* the controller's own command is followed */
+    c = rcmd(0, 1, 0);
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &a, b, enc_cmd(&c, b), NULL), HPFC_JPROTO_OK);
+    assert_true(hpfc_jproto_robot_following(&r));
+    /* a restart keeps the controller */
+    hpfc_jproto_robot_restart(&r);
+    assert_true(r.pinned);
+    assert_int_equal(hpfc_jproto_robot_source(&r, &same_addr), HPFC_JPROTO_R_FOREIGN);
+    /* ending the session releases it: a new controller's handshake pins it, the old
+     * one is foreign from then on */
+    c = rcmd(0, 2, HPFC_JPROTO_CF_STOP);
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &a, b, enc_cmd(&c, b), NULL), HPFC_JPROTO_OK);
+    assert_true(r.stopped);
+    hpfc_jproto_robot_end_session(&r);
+    assert_false(r.pinned || r.stopped || r.armed);
+    c = hello_cmd(0, 0);
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &same_addr, b, enc_cmd(&c, b), NULL),
+                     HPFC_JPROTO_R_FUTURE);
+    assert_true(r.pinned && r.peer.port == 4001);
+    c = rcmd(0, 9, 0);
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &a, b, enc_cmd(&c, b), NULL), HPFC_JPROTO_R_FOREIGN);
+    /* a configured controller: pinned before any datagram, and a session end keeps it */
+    assert_int_equal(hpfc_jproto_robot_init(&r, 2, 2, 20, 0), HPFC_JPROTO_OK);
+    hpfc_jproto_robot_set_peer(&r, &a);
+    assert_true(r.pinned && r.pin_fixed);
+    c = hello_cmd(0, 0);
+    assert_int_equal(hpfc_jproto_robot_rx(&r, &same_port, b, enc_cmd(&c, b), NULL),
+                     HPFC_JPROTO_R_FOREIGN);
+    hpfc_jproto_robot_end_session(&r);
+    assert_true(r.pinned && r.peer.addr == lo && r.peer.port == 4000);
+    hpfc_jproto_robot_set_peer(&r, NULL);
+    assert_false(r.pinned || r.pin_fixed);
+}
+
+/* Issue 12: hpfc-plant obeyed 1e300 rad/s. With the arm's limits set, a command beyond
+ * them is refused and stops the robot side (as KUKA RSI and Franka do), a NaN too; at
+ * the limit, within the tolerance, it is followed. */
+static void test_robot_limits(void **st)
+{
+    hpfc_jproto_robot r;
+    hpfc_jproto_limits L, bad;
+    hpfc_jproto_cmd c;
+    const double q[2] = {0.5, -1.9};
+    int j = 99;
+    (void)st;
+    memset(&L, 0, sizeof L);
+    L.v_max[0] = 1.0;
+    L.v_max[1] = 2.0;
+    L.q_min[0] = -1.0;
+    L.q_max[0] = 1.0;
+    L.q_min[1] = -2.0;
+    L.q_max[1] = 2.0;
+    L.cycle_s = 0.004;
+    assert_int_equal(hpfc_jproto_robot_init(&r, 2, 2, 20, 0), HPFC_JPROTO_OK);
+    assert_int_equal(hpfc_jproto_robot_begin_cycle(&r), 0);
+    /* no limits set: nothing is checked (a robot side that knows none) */
+    c = rcmd(0, 1, 0);
+    c.v[0] = 1e300;
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_OK);
+    assert_int_equal(j, -1);
+    /* limits that make no sense are refused */
+    bad = L;
+    bad.v_max[1] = -1.0;
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, &bad), HPFC_JPROTO_E_ARG);
+    bad = L;
+    bad.q_min[0] = 2.0;
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, &bad), HPFC_JPROTO_E_ARG);
+    bad = L;
+    bad.cycle_s = NAN;
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, &bad), HPFC_JPROTO_E_ARG);
+    bad = L;
+    bad.q_max[6] = INFINITY;
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, &bad), HPFC_JPROTO_E_ARG);
+    assert_int_equal(hpfc_jproto_robot_set_limits(NULL, &L), HPFC_JPROTO_E_ARG);
+    assert_false(r.limited);
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, &L), HPFC_JPROTO_OK);
+    /* at the limit, and past it by less than the tolerance: followed */
+    c = rcmd(0, 1, 0);
+    c.v[0] = 1.0;
+    c.v[1] = -2.0 * (1.0 + 0.5e-6);
+    assert_int_equal(hpfc_jproto_robot_accept(&r, &c), HPFC_JPROTO_OK);
+    assert_true(hpfc_jproto_robot_following(&r));
+    /* past it: refused, and the robot side stops; the link is alive (missed 0) */
+    c = rcmd(0, 2, 0);
+    c.v[1] = 2.0 * (1.0 + 2e-6);
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_R_LIMIT);
+    assert_int_equal(j, 1);
+    assert_int_equal(hpfc_jproto_robot_accept(&r, &c), HPFC_JPROTO_R_LIMIT);
+    assert_true(r.stopped);
+    assert_int_equal(r.reason, HPFC_JPROTO_STOP_LIMIT);
+    assert_int_equal(r.missed, 0);
+    assert_false(hpfc_jproto_robot_following(&r));
+    /* the issue's 1e300 and a NaN (the decoder refuses NaN first; the check as well) */
+    hpfc_jproto_robot_restart(&r);
+    c = rcmd(0, 3, 0);
+    c.v[0] = 1e300;
+    assert_int_equal(hpfc_jproto_robot_accept(&r, &c), HPFC_JPROTO_R_LIMIT);
+    assert_int_equal(r.reason, HPFC_JPROTO_STOP_LIMIT);
+    c.v[0] = NAN;
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_R_LIMIT);
+    assert_int_equal(j, 0);
+    /* a stop request beyond the limits stops for the request */
+    hpfc_jproto_robot_restart(&r);
+    c = rcmd(0, 4, HPFC_JPROTO_CF_STOP);
+    c.v[0] = -5.0;
+    assert_int_equal(hpfc_jproto_robot_accept(&r, &c), HPFC_JPROTO_R_LIMIT);
+    assert_int_equal(r.reason, HPFC_JPROTO_STOP_REQUEST);
+    /* position commands: not before a state's positions are known; then within the
+     * range and within v_max cycle_s max_age (1 + tol) of them */
+    c = rcmd(0, 5, HPFC_JPROTO_CF_POSITION);
+    c.v[0] = 0.5;
+    c.v[1] = -1.9;
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_R_LIMIT);
+    hpfc_jproto_robot_note_q(&r, q);
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_OK);
+    c.v[0] = 0.5 + 0.008;                 /* 1 rad/s, 4 ms, 2 cycles */
+    c.v[1] = -1.9 - 0.016 * (1.0 + 0.5e-6);
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_OK);
+    c.v[0] = 0.5 - 0.008 * (1.0 + 2e-6);
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_R_LIMIT);
+    assert_int_equal(j, 0);
+    /* the range alone (no step check without cycle_s) */
+    L.cycle_s = 0.0;
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, &L), HPFC_JPROTO_OK);
+    c.v[0] = 1.0 + 0.5e-6;
+    c.v[1] = -2.0;
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_OK);
+    c.v[1] = -2.0 - 2e-6;
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_R_LIMIT);
+    assert_int_equal(j, 1);
+    /* a joint whose numbers say "unchecked": v_max 0, q_min == q_max */
+    L.v_max[1] = 0.0;
+    L.q_min[1] = L.q_max[1] = 0.0;
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, &L), HPFC_JPROTO_OK);
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_OK);
+    c = rcmd(0, 6, 0);
+    c.v[1] = 1e300;
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_OK);
+    /* NULL clears them */
+    assert_int_equal(hpfc_jproto_robot_set_limits(&r, NULL), HPFC_JPROTO_OK);
+    c.v[0] = 1e300;
+    assert_int_equal(hpfc_jproto_robot_within(&r, &c, &j), HPFC_JPROTO_OK);
+}
+
 /* ---- over loopback ---- */
 
 #define LN 6                        /* joints in the loopback test */
@@ -634,6 +860,14 @@ static int readable(int fd, int ms)
     p.events = POLLIN;
     p.revents = 0;
     return poll(&p, 1, ms) > 0;
+}
+
+static uint16_t local_port(int fd)
+{
+    struct sockaddr_in a;
+    socklen_t sl = (socklen_t)sizeof a;
+    assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &sl), 0);
+    return ntohs(a.sin_port);
 }
 
 static void fill_q(uint32_t k, double *q, double *qd)
@@ -729,7 +963,7 @@ static void test_loopback(void **st)
     rng_state r;
     uint64_t dropped = 0, rej;
     uint32_t run = 0, max_run = 0;
-    int i, reason = -1, third;
+    int i, k, reason = -1, third;
     struct sockaddr_in to;
     uint8_t junk[HPFC_JPROTO_STATE_MAX_LEN];
     size_t len = 0;
@@ -764,7 +998,7 @@ static void test_loopback(void **st)
     assert_int_equal(hpfc_jproto_server_poll(&g.srv), HPFC_PORT_NO_DATA);   /* not followed */
     assert_int_equal(g.srv.stats.stale + g.srv.stats.future, 1);
     assert_int_equal(g.srv.stats.accepted, 0);
-    assert_true(g.srv.have_peer);
+    assert_true(hpfc_jproto_server_peer(&g.srv, NULL));
     hpfc_jproto_server_command(&g.srv, &a);
     assert_int_equal(a.mode, HPFC_JPROTO_MODE_HOLD);
 
@@ -828,8 +1062,9 @@ static void test_loopback(void **st)
     assert_int_equal(g.ps.joint_lost, 0);
     assert_int_equal(g.ps.joint_dup_or_old, 0);
 
-    /* Garbage to the robot side from a third socket: random bytes, an empty datagram,
-     * a command for 3 joints, a state. All rejected; the peer stays the controller. */
+    /* Garbage to the robot side: random bytes, an empty datagram, a command for 3
+     * joints, a state. From a third socket all four are foreign (not even decoded),
+     * from the controller's own all four rejected; the peer stays the controller. */
     third = socket(AF_INET, SOCK_DGRAM, 0);
     assert_true(third >= 0);
     memset(&to, 0, sizeof to);
@@ -838,21 +1073,29 @@ static void test_loopback(void **st)
     to.sin_port = htons(hpfc_jproto_server_port(&g.srv));
     rej = g.srv.stats.rejected;
     for (i = 0; i < (int)sizeof junk; ++i) junk[i] = (uint8_t)rng_u64(&r);
-    assert_true(sendto(third, junk, 40, 0, (struct sockaddr *)&to, sizeof to) == 40);
-    assert_true(sendto(third, junk, 0, 0, (struct sockaddr *)&to, sizeof to) == 0);
-    {
+    for (k = 0; k < 2; ++k) {
+        int fd = k == 0 ? third : g.cli.fd;
         hpfc_jproto_cmd c3 = rcmd(hpfc_jproto_server_cycle(&g.srv), 1, 0);
+        uint8_t m[HPFC_JPROTO_CMD_MAX_LEN];
         c3.n = 3;
-        assert_int_equal(hpfc_jproto_encode_cmd(&c3, junk, sizeof junk, &len), HPFC_JPROTO_OK);
-        assert_true(sendto(third, junk, len, 0, (struct sockaddr *)&to, sizeof to) ==
-                    (ssize_t)len);
+        assert_int_equal(hpfc_jproto_encode_cmd(&c3, m, sizeof m, &len), HPFC_JPROTO_OK);
+        assert_true(sendto(fd, junk, 40, 0, (struct sockaddr *)&to, sizeof to) == 40);
+        assert_true(sendto(fd, junk, 0, 0, (struct sockaddr *)&to, sizeof to) == 0);
+        assert_true(sendto(fd, m, len, 0, (struct sockaddr *)&to, sizeof to) == (ssize_t)len);
+        assert_true(sendto(fd, STATE_N2, sizeof STATE_N2, 0, (struct sockaddr *)&to,
+                           sizeof to) == (ssize_t)sizeof STATE_N2);
+        if (k == 0) {
+            server_until(&g, &g.srv.stats.foreign, 4);
+            assert_int_equal(g.srv.stats.rejected, rej);
+        } else {
+            server_until(&g, &g.srv.stats.rejected, rej + 4);
+            assert_int_equal(g.srv.last_reject, HPFC_JPROTO_E_TYPE);
+        }
     }
-    assert_true(sendto(third, STATE_N2, sizeof STATE_N2, 0, (struct sockaddr *)&to,
-                       sizeof to) == (ssize_t)sizeof STATE_N2);
-    server_until(&g, &g.srv.stats.rejected, rej + 4);
-    assert_int_equal(g.srv.last_reject, HPFC_JPROTO_E_TYPE);
+    assert_int_equal(g.srv.stats.foreign, 4);
     assert_int_equal(g.srv.stats.accepted, 2000 - dropped);
     assert_int_equal(ntohs(g.srv.peer.sin_port), hpfc_jproto_client_local_port(&g.cli));
+    assert_int_equal(ntohs(g.srv.last_foreign.sin_port), local_port(third));
 
     /* Garbage to the controller: a valid state from a foreign address, then from the
      * robot's own socket a truncated state, random bytes and an empty datagram. */
@@ -906,6 +1149,279 @@ static void test_loopback(void **st)
     hpfc_jproto_server_close(&g.srv);
 }
 
+/* A server on a free loopback port (sc: its configuration but for port and n, which
+ * this sets) and a controller talking to it from 127.0.0.1:cli_port (0: any). */
+static void rig_open(loop_rig *g, hpfc_jproto_server_config *sc, uint16_t cli_port)
+{
+    hpfc_jproto_client_config cc;
+    memset(g, 0, sizeof *g);
+    sc->port = 0;
+    sc->n = LN;
+    assert_int_equal(hpfc_jproto_server_open(&g->srv, sc), HPFC_PORT_OK);
+    hpfc_jproto_client_config_default(&cc);
+    cc.local_addr = "127.0.0.1";
+    cc.local_port = cli_port;
+    cc.robot_addr = "127.0.0.1";
+    cc.robot_port = hpfc_jproto_server_port(&g->srv);
+    cc.n = LN;
+    cc.now_ns = test_clock;
+    cc.stats = &g->ps;
+    assert_int_equal(hpfc_jproto_client_open(&g->cli, &cc), HPFC_PORT_OK);
+}
+
+static void rig_close(loop_rig *g)
+{
+    hpfc_jproto_client_close(&g->cli);
+    hpfc_jproto_server_close(&g->srv);
+}
+
+/* The controller makes itself known; the server pins it. */
+static void rig_hello(loop_rig *g)
+{
+    struct sockaddr_in p;
+    assert_int_equal(hpfc_jproto_client_hello(&g->cli), HPFC_PORT_OK);
+    assert_true(readable(g->srv.fd, 1000));
+    assert_int_equal(hpfc_jproto_server_poll(&g->srv), HPFC_PORT_NO_DATA);
+    assert_true(hpfc_jproto_server_peer(&g->srv, &p));
+    assert_int_equal(ntohs(p.sin_port), hpfc_jproto_client_local_port(&g->cli));
+}
+
+/* A socket of another process on 127.0.0.1, any port. */
+static int intruder(void)
+{
+    struct sockaddr_in a;
+    int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    assert_true(fd >= 0);
+    memset(&a, 0, sizeof a);
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
+    return fd;
+}
+
+/* Sends a command for LN joints, velocity v on joint 0, to the server. */
+static void send_as(int fd, const loop_rig *g, uint32_t echo, uint32_t seq, uint8_t flags,
+                    double v)
+{
+    struct sockaddr_in to;
+    hpfc_jproto_cmd c;
+    uint8_t b[HPFC_JPROTO_CMD_MAX_LEN];
+    size_t len;
+    memset(&c, 0, sizeof c);
+    c.n = LN;
+    c.flags = flags;
+    c.echo_cycle = echo;
+    c.seq = seq;
+    c.v[0] = v;
+    len = enc_cmd(&c, b);
+    memset(&to, 0, sizeof to);
+    to.sin_family = AF_INET;
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    to.sin_port = htons(hpfc_jproto_server_port(&g->srv));
+    assert_true(sendto(fd, b, len, 0, (struct sockaddr *)&to, sizeof to) == (ssize_t)len);
+}
+
+/* Issue 12, the takeover: a second process on the host sends what hpfc-plant obeyed
+ * before (a handshake, fresh commands at 1e300 rad/s, a stop request) while the
+ * controller runs. None of it is decoded, followed or answered; it is counted and its
+ * source remembered. Only a session end on the robot side lets another controller in. */
+static void test_server_hijack(void **st)
+{
+    static loop_rig g;
+    hpfc_jproto_server_config sc;
+    hpfc_jproto_active_cmd a, b;
+    struct sockaddr_in p;
+    uint64_t acc;
+    uint32_t cyc;
+    int evil, i;
+    (void)st;
+    hpfc_jproto_server_config_default(&sc);
+    rig_open(&g, &sc, 0);
+    rig_hello(&g);
+    for (i = 0; i < 5; ++i) (void)run_cycle(&g, 1, 0);
+    hpfc_jproto_server_command(&g.srv, &a);
+    acc = g.srv.stats.accepted;
+
+    evil = intruder();
+    cyc = hpfc_jproto_server_cycle(&g.srv);
+    send_as(evil, &g, cyc + 0x80000000u, 0, 0, 0.0);
+    send_as(evil, &g, cyc, 1000, 0, 1e300);
+    send_as(evil, &g, cyc, 1001, HPFC_JPROTO_CF_STOP, 0.0);
+    server_until(&g, &g.srv.stats.foreign, 3);
+    assert_int_equal(g.srv.stats.accepted, acc);
+    assert_int_equal(g.srv.stats.rejected + g.srv.stats.stale + g.srv.stats.future, 1);
+    assert_false(hpfc_jproto_server_stopped(&g.srv, NULL));
+    hpfc_jproto_server_command(&g.srv, &b);
+    assert_memory_equal(&a, &b, sizeof a);            /* still the controller's command */
+    assert_int_equal(ntohs(g.srv.last_foreign.sin_port), local_port(evil));
+    /* the states go on to the controller alone */
+    for (i = 0; i < 5; ++i) (void)run_cycle(&g, 1, 0);
+    assert_false(readable(evil, 20));
+    assert_true(hpfc_jproto_server_peer(&g.srv, &p));
+    assert_int_equal(ntohs(p.sin_port), hpfc_jproto_client_local_port(&g.cli));
+
+    /* A restart keeps the controller; a session end releases it: no state goes out
+     * until a handshake, and the first one (here the other process's) pins its sender. */
+    hpfc_jproto_server_restart(&g.srv);
+    assert_true(hpfc_jproto_server_peer(&g.srv, NULL));
+    hpfc_jproto_server_end_session(&g.srv);
+    assert_false(hpfc_jproto_server_peer(&g.srv, NULL));
+    {
+        double q[LN], qd[LN];
+        fill_q(0, q, qd);
+        assert_int_equal(hpfc_jproto_server_send_state(&g.srv, q, qd, 0x3Fu, 0u, 0u),
+                         HPFC_PORT_NO_DATA);
+        send_as(evil, &g, hpfc_jproto_server_cycle(&g.srv) + 0x80000000u, 2000, 0, 0.0);
+        assert_true(readable(g.srv.fd, 1000));
+        assert_int_equal(hpfc_jproto_server_poll(&g.srv), HPFC_PORT_NO_DATA);
+        assert_true(hpfc_jproto_server_peer(&g.srv, &p));
+        assert_int_equal(ntohs(p.sin_port), local_port(evil));
+        assert_int_equal(hpfc_jproto_server_send_state(&g.srv, q, qd, 0x3Fu, 0u, 0u),
+                         HPFC_PORT_OK);
+        assert_true(readable(evil, 1000));
+    }
+    assert_int_equal(hpfc_jproto_client_hello(&g.cli), HPFC_PORT_OK);
+    server_until(&g, &g.srv.stats.foreign, 4);
+    close(evil);
+    rig_close(&g);
+}
+
+/* A configured controller: states go to it before any command, nobody else is
+ * listened to, and a session end keeps it. */
+static void test_server_configured_peer(void **st)
+{
+    static loop_rig g;
+    hpfc_jproto_server_config sc;
+    hpfc_jproto_server bad;
+    hpfc_port_joints j;
+    struct sockaddr_in p;
+    uint16_t port;
+    double q[LN], qd[LN];
+    int evil;
+    (void)st;
+    evil = intruder();                  /* a free port for the controller: take it, free it */
+    port = local_port(evil);
+    close(evil);
+    hpfc_jproto_server_config_default(&sc);
+    sc.peer_addr = "127.0.0.1";
+    sc.peer_port = port;
+    rig_open(&g, &sc, port);
+    assert_true(hpfc_jproto_server_peer(&g.srv, &p));
+    fill_q(1, q, qd);
+    assert_int_equal(hpfc_jproto_server_send_state(&g.srv, q, qd, 0x3Fu, 0u, 0u), HPFC_PORT_OK);
+    assert_int_equal(hpfc_jproto_client_wait(&g.cli, &j, WAIT_NS), HPFC_PORT_OK);
+    evil = intruder();
+    send_as(evil, &g, 0x80000000u, 0, 0, 0.0);
+    server_until(&g, &g.srv.stats.foreign, 1);
+    hpfc_jproto_server_end_session(&g.srv);
+    assert_true(hpfc_jproto_server_peer(&g.srv, &p));
+    assert_int_equal(ntohs(p.sin_port), port);
+    assert_int_equal(hpfc_jproto_server_send_state(&g.srv, q, qd, 0x3Fu, 0u, 0u), HPFC_PORT_OK);
+    assert_int_equal(hpfc_jproto_client_wait(&g.cli, &j, WAIT_NS), HPFC_PORT_OK);
+    assert_false(readable(evil, 20));
+    close(evil);
+    rig_close(&g);
+    /* a peer without a port, and limits that make no sense, are refused */
+    sc.peer_port = 0;
+    assert_int_equal(hpfc_jproto_server_open(&bad, &sc), HPFC_PORT_E_ARG);
+    hpfc_jproto_server_config_default(&sc);
+    sc.n = LN;
+    sc.limits.v_max[0] = NAN;
+    assert_int_equal(hpfc_jproto_server_open(&bad, &sc), HPFC_PORT_E_ARG);
+}
+
+/* Issue 12: after 1e300 rad/s hpfc-plant went mute. With the arm's limits the command
+ * is refused and counted, the robot side stops, and its states go on, flagged stopped. */
+static void test_server_over_limit(void **st)
+{
+    static loop_rig g;
+    hpfc_jproto_server_config sc;
+    hpfc_jproto_active_cmd a;
+    hpfc_jproto_state s;
+    hpfc_port_cmd c;
+    int i, reason = 0;
+    (void)st;
+    hpfc_jproto_server_config_default(&sc);
+    for (i = 0; i < LN; ++i) {
+        sc.limits.v_max[i] = 1.0;
+        sc.limits.q_min[i] = -3.0;
+        sc.limits.q_max[i] = 3.0;
+    }
+    sc.limits.cycle_s = 0.004;
+    rig_open(&g, &sc, 0);
+    rig_hello(&g);
+    for (i = 0; i < 3; ++i) (void)run_cycle(&g, 1, 0);
+    memset(&c, 0, sizeof c);
+    c.kind = HPFC_CMD_VELOCITY;
+    c.n = LN;
+    c.v[2] = 1e300;
+    assert_int_equal(hpfc_jproto_client_send(&g.cli, &c), HPFC_PORT_OK);
+    server_until(&g, &g.srv.stats.over_limit, 1);
+    assert_int_equal(g.srv.stats.accepted, 3);
+    assert_int_equal(hpfc_jproto_server_stopped(&g.srv, &reason), 1);
+    assert_int_equal(reason, HPFC_JPROTO_STOP_LIMIT);
+    assert_int_equal(g.srv.stats.stops, 1);
+    assert_int_equal(g.srv.last_reject, HPFC_JPROTO_R_LIMIT);
+    assert_int_equal(g.srv.limit_joint, 2);
+    assert_true(g.srv.limit_value == 1e300);
+    hpfc_jproto_server_command(&g.srv, &a);
+    assert_int_equal(a.mode, HPFC_JPROTO_MODE_HOLD);
+    for (i = 0; i < 3; ++i) {
+        s = run_cycle(&g, 0, 0);
+        assert_int_equal(s.flags, HPFC_JPROTO_SF_STOPPED);
+    }
+    /* a position command beyond one cycle's reach is refused the same way */
+    hpfc_jproto_server_restart(&g.srv);
+    s = run_cycle(&g, 1, 0);
+    c.kind = HPFC_CMD_POSITION;
+    for (i = 0; i < LN; ++i) c.v[i] = s.q[i];
+    c.v[1] += 0.5;
+    assert_int_equal(hpfc_jproto_client_send(&g.cli, &c), HPFC_PORT_OK);
+    server_until(&g, &g.srv.stats.over_limit, 2);
+    assert_int_equal(g.srv.limit_joint, 1);
+    assert_int_equal(hpfc_jproto_server_stopped(&g.srv, &reason), 1);
+    rig_close(&g);
+}
+
+/* A state the robot side cannot encode (the plant diverged) is a fault: it stops at
+ * once, the cycle does not end, and the next finite state goes out flagged stopped. */
+static void test_server_nonfinite_state(void **st)
+{
+    static loop_rig g;
+    hpfc_jproto_server_config sc;
+    hpfc_port_joints j;
+    double q[LN], qd[LN];
+    uint32_t cyc;
+    int reason = 0;
+    (void)st;
+    hpfc_jproto_server_config_default(&sc);
+    rig_open(&g, &sc, 0);
+    rig_hello(&g);
+    (void)run_cycle(&g, 1, 0);
+    (void)run_cycle(&g, 1, 0);
+    cyc = hpfc_jproto_server_cycle(&g.srv);
+    fill_q(9, q, qd);
+    q[3] = NAN;
+    assert_int_equal(hpfc_jproto_server_send_state(&g.srv, q, qd, 0x3Fu, 0u, 0u), HPFC_PORT_E_ARG);
+    assert_int_equal(g.srv.stats.bad_states, 1);
+    assert_int_equal(hpfc_jproto_server_stopped(&g.srv, &reason), 1);
+    assert_int_equal(reason, HPFC_JPROTO_STOP_FAULT);
+    assert_int_equal(hpfc_jproto_server_cycle(&g.srv), cyc);
+    assert_false(readable(g.cli.fd, 20));
+    q[3] = 0.0;
+    qd[0] = INFINITY;
+    assert_int_equal(hpfc_jproto_server_send_state(&g.srv, q, qd, 0x3Fu, 0u, 0u), HPFC_PORT_E_ARG);
+    qd[0] = 0.0;
+    assert_int_equal(hpfc_jproto_server_send_state(&g.srv, q, qd, 0x3Fu, 0x3Fu, 0u), HPFC_PORT_OK);
+    assert_int_equal(hpfc_jproto_client_wait(&g.cli, &j, WAIT_NS), HPFC_PORT_OK);
+    assert_int_equal(j.seq, cyc + 1u);
+    assert_int_equal(j.fault_mask, 0x3Fu);
+    assert_int_equal(hpfc_jproto_client_state(&g.cli)->flags, HPFC_JPROTO_SF_STOPPED);
+    assert_int_equal(g.srv.stats.bad_states, 2);
+    assert_int_equal(g.srv.stats.stops, 1);
+    rig_close(&g);
+}
+
 /* The wait gives up: no state comes, and a clock that never advances does not make it
  * spin forever (poll's own timeout ends it). */
 static uint64_t frozen_clock(void) { return 42u; }
@@ -951,7 +1467,13 @@ int main(void)
         cmocka_unit_test(test_tracker_resync),
         cmocka_unit_test(test_robot_acceptance),
         cmocka_unit_test(test_robot_misses_and_stop),
+        cmocka_unit_test(test_robot_pin),
+        cmocka_unit_test(test_robot_limits),
         cmocka_unit_test(test_loopback),
+        cmocka_unit_test(test_server_hijack),
+        cmocka_unit_test(test_server_configured_peer),
+        cmocka_unit_test(test_server_over_limit),
+        cmocka_unit_test(test_server_nonfinite_state),
         cmocka_unit_test(test_client_wait_timeout),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
