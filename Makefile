@@ -61,6 +61,8 @@ SIMA_EXTRA := $(PFILE_OBJ)
 # Host tools that need only the library; hpfc-sim also needs the simulator packages.
 TOOLS_CORE := $(BUILD)/hpfc-replay $(BUILD)/hpfc-toy-demo
 TOOLS := $(TOOLS_CORE) $(BUILD)/hpfc-sim $(BUILD)/hpfc-plant $(BUILD)/hpfc-run $(BUILD)/hpfc-ident $(BUILD)/hpfc-tune
+# Programs only the shell tests of tests/tools/ run (a hostile second controller).
+TEST_HELPERS := $(BUILD)/tests/hpj-peer
 
 .PHONY: all lib port-lib test demo compare rt-bench toy-demo install clean help deps deps-sim deps-test check-static tools
 # Support objects are shared by every test binary: keep them between links.
@@ -133,6 +135,10 @@ $(BUILD)/tests/port_%: tests/port/%.c $(PORT_LIB) $(LIB) $(TSUP_OBJ) $(wildcard 
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Iport -Itests/support $(HOST_CFLAGS) $< $(TSUP_OBJ) $(PORT_LIB) $(LIB) $(TEST_LIBS) -o $@
 
+$(BUILD)/tests/hpj-peer: tests/tools/hpj_peer.c $(PORT_LIB) $(wildcard port/*.h)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS_CORE) -Iport $(HOST_CFLAGS) $< $(PORT_LIB) -lm -o $@
+
 $(BUILD)/tests/test_pinv: LDLIBS_EXTRA := $(LAPACK_LIBS)
 # The replay tool's parsers are host code outside the library; $(LIB) again after them.
 $(BUILD)/tests/test_replay_io: LDLIBS_EXTRA := tools/replay/csv.c tools/replay/params_file.c $(LIB) -lm
@@ -171,7 +177,7 @@ test: deps-test
 	@$(MAKE) --no-print-directory test-run
 
 .PHONY: test-run
-test-run: $(LIB) $(TEST_BIN) $(SIMT_BIN) $(PORTT_BIN) $(TOOLS)
+test-run: $(LIB) $(TEST_BIN) $(SIMT_BIN) $(PORTT_BIN) $(TOOLS) $(TEST_HELPERS)
 	@$(MAKE) --no-print-directory check-static
 	@sh tools/run_tests.sh $(BUILD) $(TEST_BIN) $(PORTT_BIN) $(SIMT_BIN)
 

@@ -28,9 +28,9 @@ check_bins = $(patsubst tests/unit/%.c,$(1)/tests/%,$(TEST_SRC)) \
              $(patsubst tests/port/%.c,$(1)/tests/port_%,$(PORTT_SRC)) \
              $(patsubst tests/sim/%.c,$(1)/tests/sim_%,$(SIMT_SRC))
 CHECK_ASAN_BIN  := $(call check_bins,$(CHECK_ASAN_DIR))
-# The tools the shell tests run, and the corpus-replay harnesses of mk/fuzz.mk (which
+# The tools and helpers the shell tests run, and the corpus-replay harnesses of mk/fuzz.mk (which
 # test_fuzz_replay.sh would otherwise build during the run).
-CHECK_ASAN_TOOL  = $(patsubst $(BUILD)/%,$(CHECK_ASAN_DIR)/%,$(TOOLS) $(FUZZ_RBIN)) \
+CHECK_ASAN_TOOL  = $(patsubst $(BUILD)/%,$(CHECK_ASAN_DIR)/%,$(TOOLS) $(TEST_HELPERS) $(FUZZ_RBIN)) \
                    $(CHECK_ASAN_DIR)/libhpfc.a
 CHECK_MC_BIN    := $(patsubst tests/unit/%.c,$(CHECK_MC_DIR)/tests/%,$(TEST_SRC))
 

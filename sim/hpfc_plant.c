@@ -1,7 +1,10 @@
 /* hpfc-plant: serves a simulated plant in real time over the robot's protocols, so the
  * controller runs in its own process exactly as on the robot: an ATI RDT sensor on UDP
- * and the HPJ joint server on UDP, both on loopback by default. Ends on SIGINT/SIGTERM
- * or after --duration, printing one JSON line of what it served. */
+ * and the HPJ joint server on UDP, both on loopback by default. As a robot controller
+ * does, it serves one controller per session and refuses commands beyond the arm's
+ * limits. Ends on SIGINT/SIGTERM or after --duration, printing one JSON line of what it
+ * served. */
+#include <arpa/inet.h>
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -21,8 +24,14 @@
 #include "scenario.h"
 #include "sensor_model.h"
 
-static volatile sig_atomic_t stop_flag;
+static volatile sig_atomic_t stop_flag, end_session_flag;
 static void on_signal(int sig) { (void)sig; stop_flag = 1; }
+static void on_hup(int sig) { (void)sig; end_session_flag = 1; }
+
+/* Exit status when the plant failed (its state could not be stepped or is not finite). */
+#define PLANT_EXIT_FAILED 4
+/* rad/s^2 for joints whose maker publishes no acceleration limit (the Sawyer's). */
+#define PLANT_ACC_DEFAULT 50.0
 
 static void usage(FILE *f)
 {
@@ -45,6 +54,13 @@ static void usage(FILE *f)
             "  --sensor-silent          a reading beyond the sensor's range (sensor.range) is not\n"
             "                           flagged in the status word (default: flagged, as ATI does)\n"
             "  --stop-decel A           rad/s^2 of the robot side's own stop ramp (2)\n"
+            "  --acc-max A              rad/s^2: the velocity applied follows a command at most this\n"
+            "                           fast (the arm's acc_max where published, else 50)\n"
+            "  --controller ADDR:PORT   serve only this controller (default: the sender of the first\n"
+            "                           well-formed command); SIGHUP ends the session (a new controller\n"
+            "                           may then make itself known)\n"
+            "  --plant-nan-at T         from T s the plant's state reads NaN (a diverged integration):\n"
+            "                           the fault path, reported and exit status 4 as a plant failure\n"
             "  --can IFACE              also emulate CiA 402 drives (nodes 1..7) on this CAN interface;\n"
             "                           the CAN command wins over HPJ while the drives are enabled\n"
             "  --counts-per-rad X       drive position units per rad (100000; velocity: per rad/s)\n"
@@ -58,6 +74,9 @@ typedef struct {
     double decel, sport, jport, cpr, freeze_t, freeze_len;
     int quiet, silent;
     sim_scenario *sc;
+    double acc, nan_at;             /* acc <= 0: the arm's; nan_at < 0: never */
+    char ctrl_addr[64];             /* "" unless --controller */
+    uint16_t ctrl_port;
 } plant_opts;
 
 static int on_flag(void *user, const char *a, const char *v, char *err, size_t errlen)
@@ -88,10 +107,95 @@ static int on_flag(void *user, const char *a, const char *v, char *err, size_t e
     if (!strcmp(a, "--sensor-dup")) return cli_num(v, 0, 1000, &o->dup);
     if (!strcmp(a, "--sensor-reorder")) return cli_num(v, 0, 1000, &o->reorder);
     if (!strcmp(a, "--stop-decel")) return cli_num(v, 0.01, 100, &o->decel);
+    if (!strcmp(a, "--acc-max")) return cli_num(v, 0.01, 1e4, &o->acc);
+    if (!strcmp(a, "--plant-nan-at")) return cli_num(v, 0, 1e7, &o->nan_at);
+    if (!strcmp(a, "--controller")) {
+        o->ctrl_port = 0;
+        if (cli_addr_port(v, o->ctrl_addr, sizeof o->ctrl_addr, &o->ctrl_port) || !o->ctrl_port) {
+            snprintf(err, errlen, "--controller needs ADDR:PORT, the controller's source");
+            return -1;
+        }
+        return 0;
+    }
     if (!strcmp(a, "--sensor-dropout"))
         return sscanf(v, "%lf,%lf", &o->dropout_t, &o->dropout_len) != 2 || o->dropout_t < 0 ||
                        o->dropout_len <= 0 ? -1 : 0;
     return 1;
+}
+
+/* What the operator has been told of the session: each event once per session. */
+typedef struct {
+    int pin, foreign, limit;
+} session_said;
+
+static void addr_str(const struct sockaddr_in *a, char *b, size_t cap)
+{
+    char ip[INET_ADDRSTRLEN];
+    if (!inet_ntop(AF_INET, &a->sin_addr, ip, sizeof ip)) snprintf(ip, sizeof ip, "?");
+    snprintf(b, cap, "%s:%u", ip, (unsigned)ntohs(a->sin_port));
+}
+
+/* The controller once pinned (not under --quiet); a foreign sender and a command
+ * beyond the limits always, being what an operator must act on. */
+static void tell_session(const hpfc_jproto_server *js, session_said *said, int quiet, double t)
+{
+    struct sockaddr_in p;
+    char who[40] = "?", other[40];
+    int pinned = hpfc_jproto_server_peer(js, &p);
+    if (pinned) addr_str(&p, who, sizeof who);
+    if (pinned && !said->pin) {
+        said->pin = 1;
+        if (!quiet)
+            fprintf(stderr, "hpfc-plant: controller %s (at %.3f s); datagrams from any other source are dropped\n",
+                    who, t);
+    }
+    if (js->stats.foreign > 0 && !said->foreign) {
+        said->foreign = 1;
+        addr_str(&js->last_foreign, other, sizeof other);
+        fprintf(stderr, "hpfc-plant: dropping datagrams from %s, not the controller %s (at %.3f s); "
+                        "to serve another controller: SIGHUP (ends the session) or restart hpfc-plant\n",
+                other, who, t);
+    }
+    if (js->stats.over_limit > 0 && !said->limit && js->limit_joint >= 0) {
+        said->limit = 1;
+        fprintf(stderr, "hpfc-plant: command refused, joint %d at %g beyond the arm's limits (at %.3f s): "
+                        "the robot side stops\n", js->limit_joint + 1, js->limit_value, t);
+    }
+}
+
+/* The velocity the plant is given: a velocity command within the arm's limits (the
+ * HPJ server refuses those beyond; the CAN path is clamped here) reached at acc[i] at
+ * most, so that a step is not applied at once; otherwise the ramp to rest at decel. */
+static void apply_cmd(const hpfc_jproto_active_cmd *cmd, const hpfc_chain *chain, const double *acc,
+                      double decel, double dt, double *qd_cmd)
+{
+    int i;
+    for (i = 0; i < chain->n; ++i) {
+        double target = 0.0, dv_max = decel * dt, dv;
+        if (cmd->mode == HPFC_JPROTO_MODE_VELOCITY && isfinite(cmd->v[i])) {
+            target = fmax(-chain->joint[i].vel_max, fmin(chain->joint[i].vel_max, cmd->v[i]));
+            dv_max = acc[i] * dt;
+        }
+        dv = fmax(-dv_max, fmin(dv_max, target - qd_cmd[i]));
+        qd_cmd[i] += dv;
+    }
+}
+
+static int all_finite(const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* A plant that cannot go on is a fault of the robot side: it stops and says why. */
+static void plant_fail(hpfc_jproto_server *js, int *failed, double t, const char *why)
+{
+    *failed = 1;
+    hpfc_jproto_server_stop(js, HPFC_JPROTO_STOP_FAULT);
+    fprintf(stderr, "hpfc-plant: plant failed at %.3f s: %s; the robot side stops and reports its last "
+                    "finite state, every joint in fault\n", t, why);
 }
 
 static uint64_t now_ns(void)
@@ -105,6 +209,7 @@ int main(int argc, char **argv)
 {
     static sim_scenario sc;
     static const char *const switches[] = {"--quiet", "--sensor-silent", NULL};
+    session_said said = {0, 0, 0};
     sim_plant plant;
     sim_plant_state ps;
     sim_sensor sensor;
@@ -116,10 +221,11 @@ int main(int argc, char **argv)
     static hpfc_can_io can;
     static hpfc_cia402_emu emu[HPFC_MAX_DOF];
     plant_opts o = {"127.0.0.1", NULL, 0.0, 4.0, 1e6, 1e6, 20.0, 0, 0, 0, -1.0, 0.0, 2.0, 49152, 49200, 1e5,
-                    -1.0, 0.0, 0, 0, NULL};
-    double qd_cmd[HPFC_MAX_DOF] = {0}, reading[6], frozen[6] = {0};
-    uint32_t status = 0u;
-    int i, r;
+                    -1.0, 0.0, 0, 0, NULL, 0.0, -1.0, "", 0};
+    double qd_cmd[HPFC_MAX_DOF] = {0}, reading[6], frozen[6] = {0}, acc[HPFC_MAX_DOF];
+    double last_q[HPFC_MAX_DOF], last_qd[HPFC_MAX_DOF];
+    uint32_t status = 0u, all;
+    int i, r, failed = 0;
     uint64_t k, t0, next;
     unsigned long long records = 0, states = 0;
 
@@ -157,6 +263,19 @@ int main(int argc, char **argv)
     jc.port = (uint16_t)o.jport;
     jc.n = chain.n;
     jc.max_missed = (uint32_t)o.max_missed;
+    if (o.ctrl_addr[0]) {
+        jc.peer_addr = o.ctrl_addr;
+        jc.peer_port = o.ctrl_port;
+    }
+    /* what the arm can do is what the robot side accepts */
+    for (i = 0; i < chain.n; ++i) {
+        jc.limits.v_max[i] = chain.joint[i].vel_max;
+        jc.limits.q_min[i] = chain.joint[i].lower;
+        jc.limits.q_max[i] = chain.joint[i].upper;
+        acc[i] = o.acc > 0.0 ? o.acc : chain.joint[i].acc_max > 0.0 ? chain.joint[i].acc_max : PLANT_ACC_DEFAULT;
+    }
+    jc.limits.cycle_s = o.cycle_ms * 1e-3;
+    all = (1u << chain.n) - 1u;
     if (hpfc_jproto_server_open(&js, &jc)) {
         fprintf(stderr, "hpfc-plant: joint server on %s:%u failed: %s\n", o.bind_addr, (unsigned)jc.port, js.err);
         hpfc_rdt_server_close(&rdt);
@@ -179,11 +298,14 @@ int main(int argc, char **argv)
     }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
+    signal(SIGHUP, on_hup);
     if (!o.quiet)
         fprintf(stderr, "hpfc-plant: %s plant, sensor (RDT) on %s:%u, joints (HPJ) on %s:%u, cycle %g ms\n",
                 sc.plant == SIM_PLANT_CVODE ? "cvode" : "ode", o.bind_addr, (unsigned)rc.port, o.bind_addr,
                 (unsigned)jc.port, o.cycle_ms);
-    if (plant.read(&plant, &ps)) return 3;
+    if (plant.read(&plant, &ps) || !all_finite(ps.q, chain.n) || !all_finite(ps.qd, chain.n)) return 3;
+    memcpy(last_q, ps.q, sizeof last_q);
+    memcpy(last_qd, ps.qd, sizeof last_qd);
     t0 = now_ns();
     next = t0;
     for (k = 0; !stop_flag; ++k) {
@@ -196,8 +318,15 @@ int main(int argc, char **argv)
         ts.tv_nsec = (long)(next % 1000000000u);
         while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR && !stop_flag) {
         }
+        if (end_session_flag) {
+            end_session_flag = 0;
+            hpfc_jproto_server_end_session(&js);
+            memset(&said, 0, sizeof said);
+            if (!o.quiet) fprintf(stderr, "hpfc-plant: session ended (SIGHUP) at %.3f s\n", t);
+        }
         (void)hpfc_rdt_server_poll(&rdt);
         (void)hpfc_jproto_server_poll(&js);
+        tell_session(&js, &said, o.quiet, t);
         hpfc_jproto_server_command(&js, &cmd);
         if (o.can_if) {
             struct can_frame f;
@@ -215,19 +344,27 @@ int main(int argc, char **argv)
                 for (i = 0; i < chain.n; ++i) cmd.v[i] = (double)emu[i].target / o.cpr;
             }
         }
-        for (i = 0; i < chain.n; ++i) {
-            if (cmd.mode == HPFC_JPROTO_MODE_VELOCITY) {
-                qd_cmd[i] = cmd.v[i];
-            } else {
-                /* holding or stopped: the robot side's own ramp to rest */
-                double dv = o.decel * sc.plant_dt;
-                qd_cmd[i] = fabs(qd_cmd[i]) <= dv ? 0.0 : qd_cmd[i] - (qd_cmd[i] > 0 ? dv : -dv);
+        if (!failed) {
+            apply_cmd(&cmd, &chain, acc, o.decel, sc.plant_dt, qd_cmd);
+            if (plant.step(&plant, qd_cmd, sc.plant_dt) || plant.read(&plant, &ps))
+                plant_fail(&js, &failed, t, plant.err);
+            else if (o.nan_at >= 0.0 && t >= o.nan_at)
+                ps.q[0] = NAN;
+            if (!failed && (!all_finite(ps.q, chain.n) || !all_finite(ps.qd, chain.n)))
+                plant_fail(&js, &failed, t, "its state is not finite");
+        }
+        if (k % (uint64_t)o.cycle_ms == 0) {
+            /* after a failure the last finite state, stopped, every joint in fault: the
+             * controller is told, never left without states */
+            if (!failed) {
+                memcpy(last_q, ps.q, sizeof last_q);
+                memcpy(last_qd, ps.qd, sizeof last_qd);
             }
+            if (hpfc_jproto_server_send_state(&js, last_q, last_qd, failed ? 0u : all, failed ? all : 0u,
+                                              now_ns() - t0) == HPFC_PORT_OK)
+                states++;
         }
-        if (plant.step(&plant, qd_cmd, sc.plant_dt) || plant.read(&plant, &ps)) {
-            fprintf(stderr, "hpfc-plant: plant failed: %s\n", plant.err);
-            break;
-        }
+        if (failed) continue;
         sim_sensor_sample(&sensor, ps.wrench_s, sc.plant_dt, reading);
         /* the sensor's overrange in the status word, as an ATI Net F/T reports it */
         if (o.freeze_t >= 0.0 && t >= o.freeze_t && t < o.freeze_t + o.freeze_len) {
@@ -238,25 +375,25 @@ int main(int argc, char **argv)
         }
         if (!(o.dropout_t >= 0.0 && t >= o.dropout_t && t < o.dropout_t + o.dropout_len))
             if (hpfc_rdt_server_sample(&rdt, reading, status, (uint32_t)k) == HPFC_PORT_OK) records++;
-        if (k % (uint64_t)o.cycle_ms == 0) {
-            uint32_t all = (1u << chain.n) - 1u;
-            if (hpfc_jproto_server_send_state(&js, ps.q, ps.qd, all, 0u, now_ns() - t0) == HPFC_PORT_OK)
-                states++;
-        }
     }
     {
         int reason = 0, stopped = hpfc_jproto_server_stopped(&js, &reason);
+        struct sockaddr_in p;
+        char who[40] = "";
+        if (hpfc_jproto_server_peer(&js, &p)) addr_str(&p, who, sizeof who);
         printf("{\"sim_seconds\":%.3f,\"wall_seconds\":%.3f,\"records_sent\":%llu,\"states_sent\":%llu,"
                "\"saturated_samples\":%d,"
                "\"commands_accepted\":%llu,\"missed_cycles\":%llu,\"robot_stops\":%llu,"
-               "\"stopped\":%d,\"stop_reason\":%d}\n",
+               "\"stopped\":%d,\"stop_reason\":%d,\"controller\":\"%s\",\"foreign\":%llu,"
+               "\"over_limit\":%llu,\"rejected\":%llu,\"plant_failed\":%d}\n",
                (double)k * sc.plant_dt, (double)(now_ns() - t0) * 1e-9, records, states, sensor.saturated,
                (unsigned long long)js.stats.accepted, (unsigned long long)js.stats.missed_cycles,
-               (unsigned long long)js.stats.stops, stopped, reason);
+               (unsigned long long)js.stats.stops, stopped, reason, who, (unsigned long long)js.stats.foreign,
+               (unsigned long long)js.stats.over_limit, (unsigned long long)js.stats.rejected, failed);
     }
     if (o.can_if) hpfc_can_close(&can);
     hpfc_jproto_server_close(&js);
     hpfc_rdt_server_close(&rdt);
     plant.destroy(&plant);
-    return 0;
+    return failed ? PLANT_EXIT_FAILED : 0;
 }

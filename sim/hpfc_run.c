@@ -70,6 +70,8 @@ static void usage(FILE *f)
             "  --can IFACE              CAN interface for --port socketcan (can0)\n"
             "  --counts-per-rad X       drive units per rad and per rad/s (100000)\n"
             "  --robot ADDR[:PORT]      HPJ robot side (127.0.0.1:49200)\n"
+            "  --joint-local-port P     our HPJ source port, for a robot side that serves a configured\n"
+            "                           controller (hpfc-plant --controller; default: any free port)\n"
             "  --sensor ADDR[:PORT]     ATI Net F/T RDT sensor (127.0.0.1:49152)\n"
             "  --cpf X --cpt X          the sensor's counts per N and per N m (1e6)\n"
             "  --duration S             run this long, then stop with a ramp (scenario run.duration)\n"
@@ -98,6 +100,7 @@ typedef struct {
     double frozen, sat_frac;
     double range[6];
     int lock, range_set;
+    double jlocal;
 } run_opts;
 
 /* "0" (no range check) or six comma-separated non-negative numbers */
@@ -148,6 +151,7 @@ static int on_flag(void *user, const char *a, const char *v, char *err, size_t e
     if (!strcmp(a, "--overrun-streak")) return cli_num(v, 1, 100000, &o->streak);
     if (!strcmp(a, "--fifo")) return cli_num(v, 1, 99, &o->fifo);
     if (!strcmp(a, "--cpu")) return cli_num(v, 0, 1023, &o->cpu);
+    if (!strcmp(a, "--joint-local-port")) return cli_num(v, 1, 65535, &o->jlocal);
     return 1;
 }
 
@@ -169,7 +173,7 @@ int main(int argc, char **argv)
     run_opts o = {"127.0.0.1", "127.0.0.1", 49200, 49152, "udp", "can0", NULL,
                   1e6, 1e6, -1.0, 100, 100, 0.3, 5, 0, -1, 1e5,
                   (double)HPFC_RT_DEFAULT_MAX_FROZEN_NS * 1e-6, HPFC_RT_DEFAULT_SAT_FRAC,
-                  {0, 0, 0, 0, 0, 0}, 0, 0};
+                  {0, 0, 0, 0, 0, 0}, 0, 0, 0};
     int i, rc;
     FILE *log = NULL;
     hpfc_rt_reason why;
@@ -195,6 +199,7 @@ int main(int argc, char **argv)
     uc.joints.robot_addr = o.raddr;
     uc.joints.robot_port = o.rport;
     uc.joints.n = chain.n;
+    uc.joints.local_port = (uint16_t)o.jlocal;
     if (!strcmp(o.port_kind, "socketcan")) {
         hpfc_port_socketcan_cfg cc;
         hpfc_port_socketcan_config_default(&cc, chain.n);

@@ -8,6 +8,8 @@
 #  - no sensor answering: a clear error and exit 3 within 5 s;
 #  - a sensor but no robot side answering: a clear error and exit 3 within 5 s;
 #  - the tool pressed on the surface at start: refused (exit 1) before anything moves;
+#    then, after a session end on the plant (SIGHUP), a second hpfc-ident with poses
+#    beyond the joint limits: refused too;
 #  - the plant vanishing mid-sequence: a stop on stale data, exit 3.
 # Real time: about 20 s. 100 free UDP ports on 127.0.0.1 only, picked at random.
 build=${BUILD:-build}
@@ -104,7 +106,10 @@ timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:$((B + 53)) --robot 127.0.0.1:
 [ "$rc" -eq 1 ] && grep -q "refusing to start: the first reading shows" "$tmp/con.err" && ! grep -q "pose 1/" "$tmp/con.err" \
   && ok "contact at start: refused, $(grep -o 'shows |F| = [0-9.]* N, beyond --max-force [0-9.]* N' "$tmp/con.err")" \
   || no "contact at start: exit $rc: $(cat "$tmp/con.err")"
-# past the force check, poses scaled beyond joint 7's limit: refused before moving too
+# past the force check, poses scaled beyond joint 7's limit: refused before moving too.
+# Another hpfc-ident is another controller: the plant serves it once its session with
+# the first one is ended on the robot side (SIGHUP), never on the network's word.
+kill -HUP $ppid
 timeout 10 "$build/hpfc-ident" --sensor 127.0.0.1:$((B + 53)) --robot 127.0.0.1:$((B + 1)) $IW --max-force 100 --pose-scale 1.5 \
     > "$tmp/lim.json" 2> "$tmp/lim.err"; rc=$?
 [ "$rc" -eq 1 ] && grep -q "refusing to start: pose [0-9] puts joint 7 at" "$tmp/lim.err" \

@@ -7,8 +7,11 @@
 #  - a 200 ms sensor dropout (twice the 100 ms age limit) ends in a controlled stop with
 #    the reason "sensor data stale";
 #  - killing the plant mid-run ends in a controlled stop (stale data);
+#  - a second process on the host that sends the plant handshakes and answers any state
+#    it gets with 1e300 rad/s (issue 12) gets no state, is counted as foreign, and the
+#    run completes and still matches;
 #  - no run sends a non-finite command.
-# Real time: about a minute. Two free UDP ports on 127.0.0.1 only, picked at random.
+# Real time: about 75 s. Two free UDP ports on 127.0.0.1 only, picked at random.
 build=${BUILD:-build}
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"; kill $(jobs -p) 2>/dev/null' EXIT
@@ -66,6 +69,24 @@ run_pair dropout "--sensor-dropout 5,0.2" ""
 [ "$(field "$tmp/dropout.json" nonfinite_cmds)" = 0 ] && ok "dropout: no non-finite command" || no "dropout: non-finite commands"
 tsb=$(field "$tmp/dropout.json" t_stop_begin); te=$(field "$tmp/dropout.json" t_end)
 awk -v a="$tsb" -v b="$te" 'BEGIN { exit !(a > 4.4 && a < 5.4 && b - a <= 0.35) }' && ok "dropout: stop at $tsb s, at rest at $te s (ramp <= 0.3 s + a period)" || no "dropout: stop at $tsb, rest at $te"
+
+# a hijack attempt: from 2 s to 7 s of the run a second controller (tests/tools/hpj_peer.c)
+# makes itself known every 10 ms and would answer each state with 1e300 rad/s on joint 1
+"$build/hpfc-plant" "$scen" --plant cvode --duration 16 --quiet $P > "$tmp/hijack.plant" 2> "$tmp/hijack.perr" &
+ppid=$!
+sleep 0.3
+( sleep 2; "$build/tests/hpj-peer" --robot 127.0.0.1:$JP --answer 1 --v 1e300 --duration 5 --hello-ms 10 \
+    > "$tmp/hijack.peer" ) &
+"$build/hpfc-run" "$scen" --duration 12 $R > "$tmp/hijack.json" 2> "$tmp/hijack.err"; rc=$?
+kill $ppid 2>/dev/null; wait $ppid 2>/dev/null
+[ "$rc" = 0 ] && ok "hijack: completed" || no "hijack: exit $rc: $(cat "$tmp/hijack.err")"
+compare hijack
+fo=$(field "$tmp/hijack.plant" foreign); got=$(field "$tmp/hijack.peer" states)
+[ "${fo:-0}" -gt 100 ] && [ "$got" = 0 ] && [ "$(field "$tmp/hijack.plant" over_limit)" = 0 ] \
+  && ok "hijack: $fo datagrams of the second process dropped as foreign, $got states to it" \
+  || no "hijack: foreign ${fo:-?}, states to the second process ${got:-?}: $(cat "$tmp/hijack.plant" "$tmp/hijack.peer")"
+grep -q "dropping datagrams from 127.0.0.1:$(field "$tmp/hijack.peer" local_port), not the controller" "$tmp/hijack.perr" \
+  && ok "hijack: the plant names the foreign sender on stderr" || no "hijack: plant stderr: $(cat "$tmp/hijack.perr")"
 
 # (the plant started about 0.3 s before the loop: its 5 s is the loop's 4.7 s, then 0.1 s of age)
 # pull the plug: kill the plant at 5 s
