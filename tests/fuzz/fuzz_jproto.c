@@ -9,7 +9,12 @@
  *         and encode(decode(x)) == x byte for byte.
  *   1     a robot-side session: begin_cycle, commands (built from the input, or raw
  *         datagrams), stop, restart, check; every result and the miss counter against a
- *         model of the document's rules.
+ *         model of the document's rules. ctl bit 7: the server's whole intake, after a
+ *         set-up byte (bit 0 a configured controller, bit 1 the arm's limits from the
+ *         input, bit 2 limits that must be refused): every datagram goes through
+ *         hpfc_jproto_robot_rx from one of three sources, against the model of the pin
+ *         (a foreign datagram changes nothing at all) and of the limits; op 1 notes
+ *         the state's positions, op 6 with bits 6 and 7 ends the session.
  *   2     the controller's cycle tracker on a stream of cycles, against the rules. */
 #include "fuzz.h"
 
@@ -202,7 +207,41 @@ typedef struct {
     uint32_t missed;
     int have_last;
     uint32_t last_echo, last_seq;
+    int pinned, pin_fixed, peer;      /* peer: index into SOURCES */
+    int limited, have_q;
+    double v_max[7], q_min[7], q_max[7], cycle_s, q[7];
 } robot_model;
+
+/* Where datagrams come from: the controller-to-be, the same address from another port,
+ * another address from the same port. */
+static const hpfc_jproto_endpoint SOURCES[3] = {
+    {0x0100007Fu, 4000u}, {0x0100007Fu, 4001u}, {0x0200007Fu, 4000u}};
+
+static double absd(double x)
+{
+    return x < 0.0 ? -x : x;
+}
+
+/* The document's limits, as written there. */
+static int model_within(const robot_model *m, const hpfc_jproto_cmd *c)
+{
+    int i;
+    if (!m->limited) return 1;
+    for (i = 0; i < c->n; ++i) {
+        double v = c->v[i];
+        if (c->flags & HPFC_JPROTO_CF_POSITION) {
+            if (m->q_min[i] < m->q_max[i] && (v < m->q_min[i] - 1e-6 || v > m->q_max[i] + 1e-6))
+                return 0;
+            if (m->v_max[i] > 0.0 && m->cycle_s > 0.0 &&
+                (!m->have_q ||
+                 absd(v - m->q[i]) > m->v_max[i] * m->cycle_s * (double)m->max_age * (1.0 + 1e-6)))
+                return 0;
+        } else if (m->v_max[i] > 0.0 && absd(v) > m->v_max[i] * (1.0 + 1e-6)) {
+            return 0;
+        }
+    }
+    return 1;
+}
 
 static int model_check(const robot_model *m, const hpfc_jproto_cmd *c)
 {
@@ -237,24 +276,92 @@ static void model_same(const robot_model *m, const hpfc_jproto_robot *r)
     FUZZ_CHECK(!m->have_last || (r->last_echo == m->last_echo && r->last_seq == m->last_seq));
     FUZZ_CHECK(hpfc_jproto_robot_following(r) == (m->armed && !m->stopped));
     FUZZ_CHECK(!m->stopped || m->reason != HPFC_JPROTO_STOP_NONE);
+    FUZZ_CHECK(r->pinned == m->pinned && r->pin_fixed == m->pin_fixed);
+    FUZZ_CHECK(!m->pinned || (r->peer.addr == SOURCES[m->peer].addr &&
+                              r->peer.port == SOURCES[m->peer].port));
+    FUZZ_CHECK(r->limited == m->limited && r->have_q == m->have_q);
 }
 
 static void model_accept(robot_model *m, const hpfc_jproto_cmd *c, int rc)
 {
     int want = model_check(m, c);
+    if (want == HPFC_JPROTO_OK && !model_within(m, c)) want = HPFC_JPROTO_R_LIMIT;
     FUZZ_CHECK(rc == want);
     if (want == HPFC_JPROTO_E_N_MISMATCH) return;
     if (c->flags & HPFC_JPROTO_CF_STOP) model_stop(m, HPFC_JPROTO_STOP_REQUEST);
-    if (want != HPFC_JPROTO_OK) return;
+    if (want != HPFC_JPROTO_OK && want != HPFC_JPROTO_R_LIMIT) return;
     m->missed = 0;
     m->armed = 1;
     m->accepted_now = 1;
     m->have_last = 1;
     m->last_echo = c->echo_cycle;
     m->last_seq = c->seq;
+    if (want == HPFC_JPROTO_R_LIMIT) model_stop(m, HPFC_JPROTO_STOP_LIMIT);
 }
 
-static void run_robot(fuzz_in *in)
+/* One datagram from SOURCES[src] through the server's intake, against the model: from
+ * another source than the pinned one nothing changes, not one byte of the state; what
+ * does not decode changes nothing either; the first well-formed command pins. */
+static void model_rx(robot_model *m, hpfc_jproto_robot *r, int src, const uint8_t *buf,
+                     size_t len)
+{
+    hpfc_jproto_robot before;
+    hpfc_jproto_cmd d;
+    int rc, want;
+    memcpy(&before, r, sizeof before);
+    rc = hpfc_jproto_robot_rx(r, &SOURCES[src], buf, len, &d);
+    if (m->pinned && src != m->peer) {
+        FUZZ_CHECK(rc == HPFC_JPROTO_R_FOREIGN);
+        FUZZ_CHECK(memcmp(&before, r, sizeof before) == 0);
+        return;
+    }
+    want = oracle(buf, len, 2u, m->n);
+    if (want != HPFC_JPROTO_OK) {
+        FUZZ_CHECK(rc == want);
+        FUZZ_CHECK(memcmp(&before, r, sizeof before) == 0);
+        return;
+    }
+    if (!m->pinned) {
+        m->pinned = 1;
+        m->peer = src;
+    }
+    model_accept(m, &d, rc);
+}
+
+/* The set-up byte of a session run: a configured controller, the arm's limits. */
+static void session_setup(fuzz_in *in, hpfc_jproto_robot *r, robot_model *m)
+{
+    uint8_t cfg = fuzz_u8(in);
+    if (cfg & 1u) {
+        hpfc_jproto_robot_set_peer(r, &SOURCES[0]);
+        m->pinned = m->pin_fixed = 1;
+        m->peer = 0;
+    }
+    if (cfg & 2u) {
+        hpfc_jproto_limits L;
+        int i;
+        memset(&L, 0, sizeof L);
+        for (i = 0; i < 7; ++i) {
+            L.v_max[i] = (double)fuzz_u8(in) / 16.0;
+            L.q_min[i] = -(double)fuzz_u8(in) / 32.0;
+            L.q_max[i] = (double)fuzz_u8(in) / 32.0;
+        }
+        L.cycle_s = (double)fuzz_u8(in) / 1000.0;
+        if (cfg & 4u) {
+            L.q_min[fuzz_u8(in) % 7u] = (double)NAN;
+            FUZZ_CHECK(hpfc_jproto_robot_set_limits(r, &L) == HPFC_JPROTO_E_ARG);
+            return;
+        }
+        FUZZ_CHECK(hpfc_jproto_robot_set_limits(r, &L) == HPFC_JPROTO_OK);
+        m->limited = 1;
+        memcpy(m->v_max, L.v_max, sizeof m->v_max);
+        memcpy(m->q_min, L.q_min, sizeof m->q_min);
+        memcpy(m->q_max, L.q_max, sizeof m->q_max);
+        m->cycle_s = L.cycle_s;
+    }
+}
+
+static void run_robot(fuzz_in *in, int session)
 {
     hpfc_jproto_robot r;
     robot_model m;
@@ -277,8 +384,20 @@ static void run_robot(fuzz_in *in)
     m.first = first;
     m.cycle = first;
     FUZZ_CHECK(r.max_age == m.max_age && r.max_missed == m.max_missed);
+    if (session) session_setup(in, &r, &m);
+    model_same(&m, &r);
     for (k = 0; k < 512 && in->left > 0; ++k) {
         uint8_t op = fuzz_u8(in);
+        if (session && op % 8u == 1u) { /* the positions of the state just sent */
+            double q[7];
+            int i;
+            for (i = 0; i < 7; ++i) q[i] = (double)(int8_t)fuzz_u8(in) / 32.0;
+            hpfc_jproto_robot_note_q(&r, q);
+            for (i = 0; i < n; ++i) m.q[i] = q[i];
+            m.have_q = 1;
+            model_same(&m, &r);
+            continue;
+        }
         switch (op % 8u) {
         case 0: case 1: { /* a cycle ends, the next begins */
             uint32_t c = hpfc_jproto_robot_begin_cycle(&r);
@@ -318,7 +437,8 @@ static void run_robot(fuzz_in *in)
             for (i = 0; i < HPFC_JPROTO_MAX_N; ++i) FUZZ_CHECK(fuzz_same_double(d.v[i], c.v[i]));
             rc = hpfc_jproto_robot_check(&r, &d);
             FUZZ_CHECK(rc == model_check(&m, &d));
-            model_accept(&m, &d, hpfc_jproto_robot_accept(&r, &d));
+            if (session) model_rx(&m, &r, fuzz_u8(in) % 3, buf, len);
+            else model_accept(&m, &d, hpfc_jproto_robot_accept(&r, &d));
             break;
         }
         case 5: { /* a raw datagram, as the server takes it */
@@ -326,6 +446,10 @@ static void run_robot(fuzz_in *in)
             size_t len = fuzz_bytes(in, buf, (size_t)(fuzz_u8(in) % (sizeof buf + 1)));
             hpfc_jproto_cmd d;
             if (op & 0x80u) fix_crc(buf, len);
+            if (session) {
+                model_rx(&m, &r, fuzz_u8(in) % 3, buf, len);
+                break;
+            }
             rc = hpfc_jproto_decode_cmd(buf, len, n, &d);
             FUZZ_CHECK(rc == oracle(buf, len, 2u, n));
             if (rc == HPFC_JPROTO_OK) model_accept(&m, &d, hpfc_jproto_robot_accept(&r, &d));
@@ -333,12 +457,14 @@ static void run_robot(fuzz_in *in)
         }
         case 6: { /* the robot side stops on its own, or restarts */
             if (op & 0x80u) {
-                hpfc_jproto_robot_restart(&r);
+                if (session && (op & 0x40u)) hpfc_jproto_robot_end_session(&r);
+                else hpfc_jproto_robot_restart(&r);
                 m.stopped = 0;
                 m.reason = HPFC_JPROTO_STOP_NONE;
                 m.missed = 0;
                 m.armed = 0;
                 m.accepted_now = 0;
+                if (session && (op & 0x40u) && !m.pin_fixed) m.pinned = 0;
             } else {
                 int reason = (op >> 4) & 3;
                 hpfc_jproto_robot_stop(&r, (hpfc_jproto_stop_reason)reason);
@@ -356,6 +482,13 @@ static void run_robot(fuzz_in *in)
             c.echo_cycle = fuzz_u32(in);
             c.seq = fuzz_u32(in);
             FUZZ_CHECK(hpfc_jproto_robot_check(&r, &c) == model_check(&m, &c));
+            FUZZ_CHECK(hpfc_jproto_robot_within(&r, &c, NULL) ==
+                       (model_within(&m, &c) ? HPFC_JPROTO_OK : HPFC_JPROTO_R_LIMIT));
+            if (session) {
+                int src = fuzz_u8(in) % 3;
+                FUZZ_CHECK(hpfc_jproto_robot_source(&r, &SOURCES[src]) ==
+                           (m.pinned && src != m.peer ? HPFC_JPROTO_R_FOREIGN : HPFC_JPROTO_OK));
+            }
             FUZZ_CHECK(memcmp(&before, &r, sizeof r) == 0);
             break;
         }
@@ -422,7 +555,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     ctl = data[0];
     fuzz_in_init(&in, data + 1, size - 1);
     switch ((ctl >> 4) & 3u) {
-    case 1: run_robot(&in); break;
+    case 1: run_robot(&in, (ctl & 0x80u) != 0); break;
     case 2: run_tracker(&in); break;
     default: run_datagram(ctl, data + 1, size - 1); break;
     }

@@ -201,6 +201,20 @@ static void jp_state(hpfc_jproto_state *s, int n)
     s->enabled_mask = (1u << n) - 1u;
 }
 
+/* Op 2 of a robot session: a command built from the input, echoing the current cycle
+ * minus back (op bit 6: plus one), seq + 1, n velocities; src for the server's intake. */
+static void jp_cmd_op(buf *o, unsigned op, unsigned flags, unsigned back, const double *v, int n,
+                      unsigned src)
+{
+    int i;
+    b_u8(o, op);
+    b_u8(o, flags);
+    b_u8(o, back);
+    b_u8(o, 2);
+    for (i = 0; i < n; ++i) b_f64(o, v[i]);
+    b_u8(o, src);
+}
+
 static void gen_jproto(void)
 {
     hpfc_jproto_state s;
@@ -308,6 +322,59 @@ static void gen_jproto(void)
     b_u8(&o, (unsigned)len);
     b_mem(&o, m, len);
     save_buf("jproto", "robot-raw-cmd", &o);
+    /* The server's intake (ctl bit 7): the first command pins source 0; sources 1 and
+     * 2 (a stop request among them) are foreign; a session end lets source 1 in. */
+    memset(&o, 0, sizeof o);
+    b_u8(&o, 0x90);
+    b_u8(&o, 5);             /* n = 6 */
+    b_u8(&o, 2);
+    b_u8(&o, 3);
+    b_u32(&o, 0);
+    b_u8(&o, 0);             /* set-up: learn the controller, no limits */
+    {
+        static const double z[6] = {0, 0, 0, 0, 0, 0};
+        jp_cmd_op(&o, 0x42, 0, 0, z, 6, 0);   /* a handshake (future echo): pins 0 */
+        b_u8(&o, 0);
+        jp_cmd_op(&o, 2, 0, 0, z, 6, 1);      /* fresh, from 1: foreign */
+        jp_cmd_op(&o, 2, HPFC_JPROTO_CF_STOP, 0, z, 6, 2);
+        jp_cmd_op(&o, 2, 0, 0, z, 6, 0);      /* the controller's */
+        b_u8(&o, 7); b_u8(&o, 0); b_u32(&o, 0); b_u32(&o, 0); b_u8(&o, 1);   /* check */
+        b_u8(&o, 0xC6);                       /* session end */
+        jp_cmd_op(&o, 0x42, 0, 0, z, 6, 1);   /* pins 1 */
+        jp_cmd_op(&o, 2, 0, 0, z, 6, 0);      /* foreign now */
+    }
+    save_buf("jproto", "robot-pin", &o);
+    /* The limits: a configured controller (0), v_max 1 rad/s, range +-1 rad, 4 ms;
+     * within, beyond (a stop), a position step within and one beyond, a foreign one. */
+    for (k = 0; k < 2; ++k) {
+        static const double ok[2] = {0.5, -1.0}, fast[2] = {2.0, 0.0}, near[2] = {0.004, 0.0},
+                            far[2] = {0.5, 0.0};
+        memset(&o, 0, sizeof o);
+        b_u8(&o, 0x90);
+        b_u8(&o, 1);         /* n = 2 */
+        b_u8(&o, 2);
+        b_u8(&o, 20);
+        b_u32(&o, 100);
+        b_u8(&o, k == 0 ? 3u : 6u);   /* 6: limits with a NaN, refused */
+        for (i = 0; i < 7; ++i) {
+            b_u8(&o, 16);
+            b_u8(&o, 32);
+            b_u8(&o, 32);
+        }
+        b_u8(&o, 4);
+        if (k == 1) b_u8(&o, 3);
+        b_u8(&o, 0);
+        b_u8(&o, 1);                  /* the state's positions: 0 */
+        for (i = 0; i < 7; ++i) b_u8(&o, 0);
+        jp_cmd_op(&o, 2, 0, 0, ok, 2, 0);
+        jp_cmd_op(&o, 2, 0, 0, fast, 2, 0);
+        b_u8(&o, 0x86);                                  /* restart */
+        jp_cmd_op(&o, 2, HPFC_JPROTO_CF_POSITION, 0, near, 2, 0);
+        jp_cmd_op(&o, 2, HPFC_JPROTO_CF_POSITION, 0, far, 2, 0);
+        jp_cmd_op(&o, 2, 0, 0, ok, 2, 1);
+        b_u8(&o, 0xC6);
+        save_buf("jproto", k == 0 ? "robot-limits" : "robot-limits-refused", &o);
+    }
     /* The controller's tracker: next, gap, duplicate, old, then a restarted counter. */
     memset(&o, 0, sizeof o);
     b_u8(&o, 0x20);
