@@ -201,6 +201,19 @@ static void jp_state(hpfc_jproto_state *s, int n)
     s->enabled_mask = (1u << n) - 1u;
 }
 
+/* The head of a robot session (ctl, then run_robot's n - 1, max_age, max_missed, first
+ * cycle), into an emptied o. */
+static void jp_session(buf *o, unsigned ctl, unsigned n, unsigned age, unsigned missed,
+                       uint32_t first)
+{
+    memset(o, 0, sizeof *o);
+    b_u8(o, ctl);
+    b_u8(o, n - 1u);
+    b_u8(o, age);
+    b_u8(o, missed);
+    b_u32(o, first);
+}
+
 /* Op 2 of a robot session: a command built from the input, echoing the current cycle
  * minus back (op bit 6: plus one), seq + 1, n velocities; src for the server's intake. */
 static void jp_cmd_op(buf *o, unsigned op, unsigned flags, unsigned back, const double *v, int n,
@@ -279,12 +292,7 @@ static void gen_jproto(void)
     save_buf("jproto", "bad-magic", &o);
     /* A robot session: n 6, max_age 2, max_missed 3, first cycle near the wrap; cycles,
      * fresh commands, a duplicate, a stale one, misses up to the stop, a restart. */
-    memset(&o, 0, sizeof o);
-    b_u8(&o, 0x10);
-    b_u8(&o, 5);             /* n = 6 */
-    b_u8(&o, 2);
-    b_u8(&o, 3);
-    b_u32(&o, 0xFFFFFFFEu);
+    jp_session(&o, 0x10, 6, 2, 3, 0xFFFFFFFEu);
     for (k = 0; k < 6; ++k) {
         b_u8(&o, 0);                              /* begin cycle */
         b_u8(&o, 2);                              /* command: op 2 */
@@ -306,12 +314,7 @@ static void gen_jproto(void)
     for (i = 0; i < 6; ++i) b_f64(&o, 0.0);
     save_buf("jproto", "robot-session", &o);
     /* Raw datagrams into the robot (op 5 with CRC fixing, bit 7). */
-    memset(&o, 0, sizeof o);
-    b_u8(&o, 0x10);
-    b_u8(&o, 6);             /* n = 7 */
-    b_u8(&o, 0);
-    b_u8(&o, 0);
-    b_u32(&o, 41);
+    jp_session(&o, 0x10, 7, 0, 0, 41);
     b_u8(&o, 0);
     c.n = 7;
     c.flags = 0;
@@ -324,12 +327,7 @@ static void gen_jproto(void)
     save_buf("jproto", "robot-raw-cmd", &o);
     /* The server's intake (ctl bit 7): the first command pins source 0; sources 1 and
      * 2 (a stop request among them) are foreign; a session end lets source 1 in. */
-    memset(&o, 0, sizeof o);
-    b_u8(&o, 0x90);
-    b_u8(&o, 5);             /* n = 6 */
-    b_u8(&o, 2);
-    b_u8(&o, 3);
-    b_u32(&o, 0);
+    jp_session(&o, 0x90, 6, 2, 3, 0);
     b_u8(&o, 0);             /* set-up: learn the controller, no limits */
     {
         static const double z[6] = {0, 0, 0, 0, 0, 0};
@@ -349,12 +347,7 @@ static void gen_jproto(void)
     for (k = 0; k < 2; ++k) {
         static const double ok[2] = {0.5, -1.0}, fast[2] = {2.0, 0.0}, near[2] = {0.004, 0.0},
                             far[2] = {0.5, 0.0};
-        memset(&o, 0, sizeof o);
-        b_u8(&o, 0x90);
-        b_u8(&o, 1);         /* n = 2 */
-        b_u8(&o, 2);
-        b_u8(&o, 20);
-        b_u32(&o, 100);
+        jp_session(&o, 0x90, 2, 2, 20, 100);
         b_u8(&o, k == 0 ? 3u : 6u);   /* 6: limits with a NaN, refused */
         for (i = 0; i < 7; ++i) {
             b_u8(&o, 16);

@@ -19,6 +19,7 @@
 #include "jproto.h"
 #include "jproto_client.h"
 #include "jproto_server.h"
+#include "loopback.h"
 #include "rng.h"
 
 /* ---- helpers ---- */
@@ -864,10 +865,9 @@ static int readable(int fd, int ms)
 
 static uint16_t local_port(int fd)
 {
-    struct sockaddr_in a;
-    socklen_t sl = (socklen_t)sizeof a;
-    assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &sl), 0);
-    return ntohs(a.sin_port);
+    uint16_t port = loopback_port(fd);
+    assert_true(port != 0);
+    return port;
 }
 
 static void fill_q(uint32_t k, double *q, double *qd)
@@ -1189,13 +1189,8 @@ static void rig_hello(loop_rig *g)
 /* A socket of another process on 127.0.0.1, any port. */
 static int intruder(void)
 {
-    struct sockaddr_in a;
-    int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    int fd = loopback_udp();
     assert_true(fd >= 0);
-    memset(&a, 0, sizeof a);
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
     return fd;
 }
 

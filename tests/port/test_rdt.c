@@ -8,7 +8,6 @@
 #include <cmocka.h>
 
 #include <arpa/inet.h>
-#include <fcntl.h>
 #include <math.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -17,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "loopback.h"
 #include "rdt.h"
 #include "rdt_client.h"
 #include "rdt_server.h"
@@ -286,23 +286,16 @@ static int readable(int fd, int ms)
 
 static int udp_local(void)
 {
-    struct sockaddr_in a;
-    int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    int fd = loopback_udp();
     assert_true(fd >= 0);
-    memset(&a, 0, sizeof a);
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
-    assert_int_equal(fcntl(fd, F_SETFL, fcntl(fd, F_GETFL, 0) | O_NONBLOCK), 0);
     return fd;
 }
 
 static uint16_t port_of(int fd)
 {
-    struct sockaddr_in a;
-    socklen_t l = sizeof a;
-    assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &l), 0);
-    return ntohs(a.sin_port);
+    uint16_t port = loopback_port(fd);
+    assert_true(port != 0);
+    return port;
 }
 
 static void send_to(int fd, uint16_t port, const void *b, size_t n)
