@@ -1,7 +1,6 @@
 /* HPJ v1 without sockets or clocks: the byte layout of docs/joint-udp-protocol.md, the
- * strict checks a datagram must pass before any field of it is used, the two sides'
- * sequence rules and the robot side's pinned peer and limits. Pure functions of their
- * arguments, so the tests and the fuzzer drive them. */
+ * strict checks before any field is used, both sides' rules, the robot side's pinned
+ * controller and limits. Pure functions of their arguments: the tests and fuzzer drive them. */
 #include "jproto.h"
 
 #include <string.h>

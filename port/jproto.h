@@ -1,7 +1,6 @@
 /* HPJ v1, the joint-streaming protocol over UDP (docs/joint-udp-protocol.md), without
- * sockets or clocks: CRC-32, strict encode/decode of the state and command messages, the
- * controller's cycle tracker, and the robot side's session: the pinned controller,
- * command acceptance within the arm's limits, the miss counter. */
+ * sockets or clocks: CRC-32, strict encode/decode of both messages, the controller's
+ * cycle tracker, the robot side's session (its controller, acceptance, limits, misses). */
 #ifndef HPFC_JPROTO_H
 #define HPFC_JPROTO_H
 

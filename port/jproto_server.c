@@ -1,7 +1,6 @@
-/* Robot side of HPJ v1 over UDP: the socket half around hpfc_jproto_robot. Every
- * datagram is checked in full before use, and only the session's controller (pinned at
- * its first well-formed command, or configured) is listened to; no heap in the receive
- * path. */
+/* Robot side of HPJ v1 over UDP: the socket half around hpfc_jproto_robot. Only the
+ * session's controller is listened to, each of its datagrams checked in full before
+ * use; no heap in the receive path. */
 #include "jproto_server.h"
 
 #include <arpa/inet.h>
@@ -199,7 +198,7 @@ int hpfc_jproto_server_send_state(hpfc_jproto_server *s, const double *q, const 
             /* a robot side that cannot say where the arm is must not move it */
             ++s->stats.bad_states;
             hpfc_jproto_server_stop(s, HPFC_JPROTO_STOP_FAULT);
-            (void)snprintf(s->err, sizeof s->err, "jproto server: joint %d state not finite", i + 1);
+            (void)snprintf(s->err, sizeof s->err, "jproto server: joint %d not finite", i + 1);
             return HPFC_PORT_E_ARG;
         }
     memset(&st, 0, sizeof st);

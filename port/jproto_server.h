@@ -1,7 +1,6 @@
-/* Robot side of HPJ v1 over a UDP socket (IPv4), for the simulated plant server
- * hpfc-plant or a bridge to real drives: serves one controller per session, sends it
- * the joint state each robot cycle, takes the commands the rules and the arm's limits
- * accept, and stops the arm on misses, a stop request or a command beyond the limits. */
+/* Robot side of HPJ v1 over a UDP socket (IPv4), for hpfc-plant or a bridge to real
+ * drives: serves one controller per session its joint state each cycle, follows the
+ * commands the rules and the arm's limits accept, stops the arm otherwise. */
 #ifndef HPFC_JPROTO_SERVER_H
 #define HPFC_JPROTO_SERVER_H
 

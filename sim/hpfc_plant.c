@@ -1,9 +1,6 @@
-/* hpfc-plant: serves a simulated plant in real time over the robot's protocols, so the
- * controller runs in its own process exactly as on the robot: an ATI RDT sensor on UDP
- * and the HPJ joint server on UDP, both on loopback by default. As a robot controller
- * does, it serves one controller per session and refuses commands beyond the arm's
- * limits. Ends on SIGINT/SIGTERM or after --duration, printing one JSON line of what it
- * served. */
+/* hpfc-plant: serves a simulated plant in real time over the robot's protocols (an ATI
+ * RDT sensor and an HPJ robot side on UDP, loopback by default), to one controller per
+ * session and within the arm's limits, as a robot does; prints a JSON line at the end. */
 #include <arpa/inet.h>
 #include <errno.h>
 #include <math.h>

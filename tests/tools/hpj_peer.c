@@ -1,7 +1,6 @@
-/* hpj-peer: a second HPJ controller for the shell tests, the process issue 12 is about.
- * It makes itself known to a robot side as a controller does (the handshake, every
- * --hello-ms), answers every state it receives with a velocity command (joint --joint
- * at --v rad/s, the others 0), and prints one JSON line of what it sent and received. */
+/* hpj-peer: a second HPJ controller for the shell tests (issue 12): handshakes every
+ * --hello-ms, answers each state it gets with --v rad/s on joint --joint, and prints a
+ * JSON line of what it sent and received. */
 #include <arpa/inet.h>
 #include <errno.h>
 #include <netinet/in.h>
