@@ -62,7 +62,7 @@ static void usage(FILE *f)
             "                           the CAN command wins over HPJ while the drives are enabled\n"
             "  --counts-per-rad X       drive position units per rad (100000; velocity: per rad/s)\n"
             "  --set SECTION.KEY=VAL    scenario override\n"
-            "  --quiet                  no start-up line\n");
+            "  --quiet                  no start-up, controller or session-end line (warnings stay)\n");
 }
 
 typedef struct {
@@ -120,9 +120,11 @@ static int on_flag(void *user, const char *a, const char *v, char *err, size_t e
     return 1;
 }
 
-/* What the operator has been told of the session: each event once per session. */
+/* What the operator has been told of the session: each event once per session, counted
+ * from the session's start (foreign0, over0: the server's totals then). */
 typedef struct {
     int pin, foreign, limit;
+    uint64_t foreign0, over0;
 } session_said;
 
 static void addr_str(const struct sockaddr_in *a, char *b, size_t cap)
@@ -146,14 +148,14 @@ static void tell_session(const hpfc_jproto_server *js, session_said *said, int q
             fprintf(stderr, "hpfc-plant: controller %s (at %.3f s); datagrams from any other source are dropped\n",
                     who, t);
     }
-    if (js->stats.foreign > 0 && !said->foreign) {
+    if (js->stats.foreign > said->foreign0 && !said->foreign) {
         said->foreign = 1;
         addr_str(&js->last_foreign, other, sizeof other);
         fprintf(stderr, "hpfc-plant: dropping datagrams from %s, not the controller %s (at %.3f s); "
                         "to serve another controller: SIGHUP (ends the session) or restart hpfc-plant\n",
                 other, who, t);
     }
-    if (js->stats.over_limit > 0 && !said->limit && js->limit_joint >= 0) {
+    if (js->stats.over_limit > said->over0 && !said->limit && js->limit_joint >= 0) {
         said->limit = 1;
         fprintf(stderr, "hpfc-plant: command refused, joint %d at %g beyond the arm's limits (at %.3f s): "
                         "the robot side stops\n", js->limit_joint + 1, js->limit_value, t);
@@ -206,7 +208,7 @@ int main(int argc, char **argv)
 {
     static sim_scenario sc;
     static const char *const switches[] = {"--quiet", "--sensor-silent", NULL};
-    session_said said = {0, 0, 0};
+    session_said said = {0, 0, 0, 0, 0};
     sim_plant plant;
     sim_plant_state ps;
     sim_sensor sensor;
@@ -319,6 +321,8 @@ int main(int argc, char **argv)
             end_session_flag = 0;
             hpfc_jproto_server_end_session(&js);
             memset(&said, 0, sizeof said);
+            said.foreign0 = js.stats.foreign;
+            said.over0 = js.stats.over_limit;
             if (!o.quiet) fprintf(stderr, "hpfc-plant: session ended (SIGHUP) at %.3f s\n", t);
         }
         (void)hpfc_rdt_server_poll(&rdt);

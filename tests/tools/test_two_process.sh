@@ -162,7 +162,7 @@ finish restart
   && ok "restarted controller: foreign ($(field "$tmp/restart.b" states) states), served after SIGHUP ($(field "$tmp/restart.c" states) states)" \
   || no "restarted controller: $(cat "$tmp/restart.a" "$tmp/restart.b" "$tmp/restart.c" "$tmp/restart.json")"
 grep -q "dropping datagrams from 127.0.0.1:$(field "$tmp/restart.b" local_port), not the controller 127.0.0.1:$(field "$tmp/restart.a" local_port).*SIGHUP" "$tmp/restart.err" \
-  && grep -q "session ended (SIGHUP)" "$tmp/restart.err" \
+  && grep -q "session ended (SIGHUP)" "$tmp/restart.err" && [ "$(grep -c 'dropping datagrams' "$tmp/restart.err")" = 1 ] \
   && grep -q "controller 127.0.0.1:$(field "$tmp/restart.c" local_port) " "$tmp/restart.err" \
   && ok "restarted controller: the plant names the foreign sender, the session end and the new controller" \
   || no "restarted controller: stderr $(cat "$tmp/restart.err")"
