@@ -161,7 +161,6 @@ static void end_stream(hpfc_rdt_server *s)
 static void handle(hpfc_rdt_server *s, const hpfc_rdt_request *req,
                    const struct sockaddr_in *from)
 {
-    int i;
     if (s->have_client && (from->sin_addr.s_addr != s->client_ip ||
                            from->sin_port != s->client_port)) {
         s->takeovers++;
@@ -185,10 +184,7 @@ static void handle(hpfc_rdt_server *s, const hpfc_rdt_request *req,
         s->next_seq = s->cfg.first_sequence;
         break;
     case HPFC_RDT_CMD_BIAS:
-        /* The current load becomes zero; streaming, if any, goes on (UNCONFIRMED
-         * whether the real sensor keeps streaming: docs/rdt.md). */
-        for (i = 0; i < 6; ++i) s->bias[i] = s->have_load ? s->load[i] : 0.0;
-        s->biases++;
+        hpfc_rdt_server_bias(s);
         break;
     case HPFC_RDT_CMD_RESET_LATCH:
         break;                           /* the simulated sensor latches nothing */
@@ -196,6 +192,16 @@ static void handle(hpfc_rdt_server *s, const hpfc_rdt_request *req,
         s->unsupported++;                /* multi-unit streaming is not simulated */
         break;
     }
+}
+
+void hpfc_rdt_server_bias(hpfc_rdt_server *s)
+{
+    int i;
+    if (!s) return;
+    /* The current load becomes zero; streaming, if any, goes on (UNCONFIRMED whether
+     * the real sensor keeps streaming: docs/rdt.md). */
+    for (i = 0; i < 6; ++i) s->bias[i] = s->have_load ? s->load[i] : 0.0;
+    s->biases++;
 }
 
 int hpfc_rdt_server_poll(hpfc_rdt_server *s)

@@ -94,6 +94,11 @@ void hpfc_rdt_server_set_faults(hpfc_rdt_server *s, uint32_t drop_permille,
 int hpfc_rdt_server_fd(const hpfc_rdt_server *s);
 /** The bound port (host order), 0 when closed. */
 uint16_t hpfc_rdt_server_port(const hpfc_rdt_server *s);
+/** What a bias command (0x0042) does, without one arriving: the current load becomes
+ *  zero. For fault injection: a bias from a host that spoofs the client's address, or
+ *  from the sensor's own web page, which the sensor cannot tell from the client's. */
+void hpfc_rdt_server_bias(hpfc_rdt_server *s);
+
 /** 1 while a stream is running. */
 int hpfc_rdt_server_streaming(const hpfc_rdt_server *s);
 

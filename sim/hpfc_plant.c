@@ -15,6 +15,7 @@
 #include "cia402_drive_emu.h"
 #include "hpfc/robots.h"
 #include "jproto_server.h"
+#include "output.h"
 #include "plant.h"
 #include "port_sim.h"
 #include "rdt_server.h"
@@ -46,6 +47,8 @@ static void usage(FILE *f)
             "  --sensor-dup P           permille duplicated (0)\n"
             "  --sensor-reorder P       permille reordered (0)\n"
             "  --sensor-dropout T,L     no sensor records from T s for L s\n"
+            "  --sensor-bias-at T       at T s the sensor biases as if a bias command (0x0042) had come\n"
+            "                           from its client: another host spoofing it, say\n"
             "  --sensor-freeze T,L      from T s for L s the records repeat the last reading (a hung\n"
             "                           transducer behind a live interface)\n"
             "  --sensor-silent          a reading beyond the sensor's range (sensor.range) is not\n"
@@ -72,18 +75,32 @@ typedef struct {
     int quiet, silent;
     sim_scenario *sc;
     double acc, nan_at;             /* acc <= 0: the arm's; nan_at < 0: never */
+    double bias_at;                 /* < 0: never */
     char ctrl_addr[64];             /* "" unless --controller */
     uint16_t ctrl_port;
 } plant_opts;
+
+/* "T,L": a start time and a length, s, in the command line's number grammar (sscanf
+ * took nan, hex and trailing junk). */
+static int time_window(const char *v, double *t, double *len)
+{
+    char b[64];
+    char *comma;
+    if (strlen(v) >= sizeof b) return -1;
+    strcpy(b, v);
+    comma = strchr(b, ',');
+    if (!comma) return -1;
+    *comma = 0;
+    return cli_num(b, 0, 1e7, t) || cli_num(comma + 1, 1e-6, 1e7, len) ? -1 : 0;
+}
 
 static int on_flag(void *user, const char *a, const char *v, char *err, size_t errlen)
 {
     plant_opts *o = user;
     if (!strcmp(a, "--quiet")) { o->quiet = 1; return 0; }
     if (!strcmp(a, "--sensor-silent")) { o->silent = 1; return 0; }
-    if (!strcmp(a, "--sensor-freeze"))
-        return sscanf(v, "%lf,%lf", &o->freeze_t, &o->freeze_len) != 2 || o->freeze_t < 0 ||
-                       o->freeze_len <= 0 ? -1 : 0;
+    if (!strcmp(a, "--sensor-freeze")) return time_window(v, &o->freeze_t, &o->freeze_len);
+    if (!strcmp(a, "--sensor-bias-at")) return cli_num(v, 0, 1e7, &o->bias_at);
     if (!strcmp(a, "--plant")) {
         char b[64];
         snprintf(b, sizeof b, "run.plant=%s", v);
@@ -114,9 +131,7 @@ static int on_flag(void *user, const char *a, const char *v, char *err, size_t e
         }
         return 0;
     }
-    if (!strcmp(a, "--sensor-dropout"))
-        return sscanf(v, "%lf,%lf", &o->dropout_t, &o->dropout_len) != 2 || o->dropout_t < 0 ||
-                       o->dropout_len <= 0 ? -1 : 0;
+    if (!strcmp(a, "--sensor-dropout")) return time_window(v, &o->dropout_t, &o->dropout_len);
     return 1;
 }
 
@@ -220,12 +235,13 @@ int main(int argc, char **argv)
     static hpfc_can_io can;
     static hpfc_cia402_emu emu[HPFC_MAX_DOF];
     plant_opts o = {"127.0.0.1", NULL, 0.0, 4.0, 1e6, 1e6, 20.0, 0, 0, 0, -1.0, 0.0, 2.0, 49152, 49200, 1e5,
-                    -1.0, 0.0, 0, 0, NULL, 0.0, -1.0, "", 0};
+                    -1.0, 0.0, 0, 0, NULL, 0.0, -1.0, -1.0, "", 0};
     double qd_cmd[HPFC_MAX_DOF] = {0}, reading[6], frozen[6] = {0}, acc[HPFC_MAX_DOF];
     double last_q[HPFC_MAX_DOF], last_qd[HPFC_MAX_DOF];
     uint32_t status = 0u, all;
     int i, r, failed = 0;
     uint64_t k, t0, next;
+    int bias_done = 0;
     unsigned long long records = 0, states = 0;
 
     o.sc = &sc;
@@ -374,6 +390,11 @@ int main(int argc, char **argv)
             for (i = 0; i < 6; ++i) frozen[i] = reading[i];
             status = sensor.sat_mask && !o.silent ? SIM_PORT_STATUS_SATURATED : 0u;
         }
+        if (o.bias_at >= 0.0 && t >= o.bias_at && !bias_done) {
+            bias_done = 1;
+            hpfc_rdt_server_bias(&rdt);
+            if (!o.quiet) fprintf(stderr, "hpfc-plant: sensor biased at %.3f s (--sensor-bias-at)\n", t);
+        }
         if (!(o.dropout_t >= 0.0 && t >= o.dropout_t && t < o.dropout_t + o.dropout_len))
             if (hpfc_rdt_server_sample(&rdt, reading, status, (uint32_t)k) == HPFC_PORT_OK) records++;
     }
@@ -386,15 +407,17 @@ int main(int argc, char **argv)
                "\"saturated_samples\":%d,"
                "\"commands_accepted\":%llu,\"missed_cycles\":%llu,\"robot_stops\":%llu,"
                "\"stopped\":%d,\"stop_reason\":%d,\"controller\":\"%s\",\"foreign\":%llu,"
-               "\"over_limit\":%llu,\"rejected\":%llu,\"plant_failed\":%d}\n",
+               "\"over_limit\":%llu,\"rejected\":%llu,\"plant_failed\":%d,\"sensor_biases\":%llu}\n",
                (double)k * sc.plant_dt, (double)(now_ns() - t0) * 1e-9, records, states, sensor.saturated,
                (unsigned long long)js.stats.accepted, (unsigned long long)js.stats.missed_cycles,
                (unsigned long long)js.stats.stops, stopped, reason, who, (unsigned long long)js.stats.foreign,
-               (unsigned long long)js.stats.over_limit, (unsigned long long)js.stats.rejected, failed);
+               (unsigned long long)js.stats.over_limit, (unsigned long long)js.stats.rejected, failed,
+               (unsigned long long)rdt.biases);
     }
     if (o.can_if) hpfc_can_close(&can);
     hpfc_jproto_server_close(&js);
     hpfc_rdt_server_close(&rdt);
     plant.destroy(&plant);
+    if (output_close(stdout, "hpfc-plant", "standard output")) return 2;
     return failed ? PLANT_EXIT_FAILED : 0;
 }

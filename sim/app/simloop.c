@@ -354,7 +354,8 @@ void sim_result_json(FILE *f, const sim_scenario *sc, const sim_result *r)
     json_number(&w, "max_Fz_touch", r->max_Fz_touch, 6);
     json_number(&w, "max_v_approach", r->max_v_approach, 6);
     json_number(&w, "max_abs_qdd", r->max_abs_qdd, 6);
-    json_number(&w, "max_limit_excess", r->max_limit_excess, 6);
+    /* the -1e300 start stays when no period ran: nothing was measured */
+    json_number(&w, "max_limit_excess", r->max_limit_excess > -1e300 ? r->max_limit_excess : (double)NAN, 6);
     json_int(&w, "jl_periods", r->jl_periods);
     json_int(&w, "scaled_periods", r->scaled_periods);
     json_string(&w, "final_mode", hpfc_mode_name(r->final_mode));

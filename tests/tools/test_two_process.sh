@@ -10,6 +10,9 @@
 #  - a second process on the host that sends the plant handshakes and answers any state
 #    it gets with 1e300 rad/s (issue 12) gets no state, is counted as foreign, and the
 #    run completes and still matches;
+#  - a bias the controller did not ask for (--sensor-bias-at, as from a host spoofing
+#    the controller's address) ends in a fast stop on a sensor fault;
+#  - hpfc-run's two sockets are bound to 127.0.0.1;
 #  - no run sends a non-finite command;
 #  - hpfc-run's output is strict JSON, and a run whose output cannot be written
 #    (/dev/full) ends with exit 2 and a message.
@@ -84,6 +87,40 @@ run_pair dropout "--sensor-dropout 5,0.2" ""
 [ "$(field "$tmp/dropout.json" nonfinite_cmds)" = 0 ] && ok "dropout: no non-finite command" || no "dropout: non-finite commands"
 tsb=$(field "$tmp/dropout.json" t_stop_begin); te=$(field "$tmp/dropout.json" t_end)
 awk -v a="$tsb" -v b="$te" 'BEGIN { exit !(a > 4.4 && a < 5.4 && b - a <= 0.35) }' && ok "dropout: stop at $tsb s, at rest at $te s (ramp <= 0.3 s + a period)" || no "dropout: stop at $tsb, rest at $te"
+
+# a bias nobody asked for (issue 12): at the plant's 4 s the sensor re-zeroes as if a host
+# spoofing the controller's address had sent it 0x0042, in contact at about 15 N; the
+# RDT client sees the zeroing it did not request and the loop takes its fast stop
+run_pair bias "--sensor-bias-at 4" ""
+tsb=$(field "$tmp/bias.json" t_stop_begin)
+[ "$(cat "$tmp/bias.rc")" = 1 ] && grep -q "sensor reports a fault" "$tmp/bias.err" \
+  && [ "$(field "$tmp/bias.json" unrequested_bias)" = 1 ] && [ "$(field "$tmp/bias.json" fast_stop)" = 1 ] \
+  && awk -v a="$tsb" 'BEGIN { exit !(a > 3.4 && a < 4.0) }' \
+  && ok "spoofed bias: fast stop on a sensor fault at $tsb s, unrequested_bias 1" \
+  || no "spoofed bias: exit $(cat "$tmp/bias.rc"): $(cat "$tmp/bias.err") $(field "$tmp/bias.json" unrequested_bias)"
+[ "$(field "$tmp/bias.plant" sensor_biases)" = 1 ] && [ "$(field "$tmp/bias.json" nonfinite_cmds)" = 0 ] \
+  && ok "spoofed bias: the sensor biased once, no non-finite command" || no "spoofed bias: $(cat "$tmp/bias.plant")"
+
+# hpfc-run's sockets: bound to 127.0.0.1 when both peers are on loopback (issue 12), as
+# /proc/net/udp shows them (local address 0100007F)
+udp_locals() { # pid: the local address:port (hex) of each of its UDP sockets
+  for fd in /proc/$1/fd/*; do
+    l=$(readlink "$fd" 2>/dev/null) || continue
+    case $l in socket:*) ino=${l#socket:[}; ino=${ino%]}
+      awk -v i="$ino" '$10 == i { print $2 }' /proc/net/udp;; esac
+  done
+}
+"$build/hpfc-plant" "$scen" --plant cvode --duration 4 --quiet $P > /dev/null 2>&1 &
+ppid=$!
+sleep 0.3
+"$build/hpfc-run" "$scen" --duration 2 $R > /dev/null 2>&1 &
+rpid=$!
+sleep 1
+locs=$(udp_locals $rpid | tr '\n' ' ')
+wait $rpid; kill $ppid 2>/dev/null; wait $ppid 2>/dev/null
+n=$(echo $locs | wc -w); nl=$(echo $locs | tr ' ' '\n' | grep -c '^0100007F:')
+[ "$n" = 2 ] && [ "$nl" = 2 ] && ok "hpfc-run: both sockets bound to 127.0.0.1 ($locs)" \
+  || no "hpfc-run: sockets $locs"
 
 # a hijack attempt: from 2 s to 7 s of the run a second controller (tests/tools/hpj_peer.c)
 # makes itself known every 10 ms and would answer each state with 1e300 rad/s on joint 1
