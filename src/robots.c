@@ -125,7 +125,6 @@ static const double iiwa14_home[7] = {0.0, 0.785398163397448, 0.0, -1.5707963267
 hpfc_status hpfc_robot_home_by_name(const char *name, double q[HPFC_MAX_DOF])
 {
     const double *h = NULL;
-    int i;
     if (name == NULL || q == NULL) {
         return HPFC_E_NULL;
     }
@@ -138,9 +137,9 @@ hpfc_status hpfc_robot_home_by_name(const char *name, double q[HPFC_MAX_DOF])
     } else {
         return HPFC_E_NOT_FOUND;
     }
-    for (i = 0; i < HPFC_MAX_DOF; ++i) {
-        q[i] = i < 7 ? h[i] : 0.0;
-    }
+    /* entries beyond the seven joints (a build with a larger HPFC_MAX_DOF) are zero */
+    memset(q, 0, HPFC_MAX_DOF * sizeof *q);
+    memcpy(q, h, 7 * sizeof *q);
     return HPFC_OK;
 }
 
