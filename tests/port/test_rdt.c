@@ -660,26 +660,39 @@ static void test_loop_bias(void **st)
  * spoofed: the sensor cannot tell): the zero has moved by the load of the moment, so
  * from that record on every sample is unhealthy, until we start or bias again. Before,
  * the shifted readings were delivered as healthy. */
+/* A pair streaming with defaults, one record read. */
+static void open_streaming(pair *p, hpfc_port_wrench *w)
+{
+    hpfc_rdt_server_config sc;
+    hpfc_rdt_client_config cc;
+    server_cfg(&sc);
+    client_cfg(&cc);
+    pair_open(p, &sc, &cc);
+    start_stream(p);
+    assert_int_equal(sample_read(p, 8, w), HPFC_PORT_OK);
+}
+
+/* A bias request from the client's own address and port, not through the client: what
+ * a host spoofing the controller sends. */
+static void spoofed_bias(pair *p)
+{
+    uint8_t req[HPFC_RDT_REQUEST_LEN];
+    uint64_t before = p->s.biases;
+    assert_int_equal(hpfc_rdt_encode_request(HPFC_RDT_CMD_BIAS, 0, req), HPFC_RDT_OK);
+    send_to(hpfc_rdt_client_fd(&p->c), hpfc_rdt_server_port(&p->s), req, sizeof req);
+    assert_int_equal(serve(p), HPFC_PORT_OK);
+    assert_true(p->s.biases == before + 1);
+}
+
 static void test_loop_unrequested_bias(void **st)
 {
     pair p;
-    hpfc_rdt_server_config sc;
-    hpfc_rdt_client_config cc;
     hpfc_port_wrench w;
-    uint8_t req[HPFC_RDT_REQUEST_LEN];
     uint32_t status = 7;
     (void)st;
-    server_cfg(&sc);
-    client_cfg(&cc);
-    pair_open(&p, &sc, &cc);
-    start_stream(&p);
-    assert_int_equal(sample_read(&p, 8, &w), HPFC_PORT_OK);
+    open_streaming(&p, &w);
     assert_int_equal(w.healthy, 1);
-    /* the spoofed request: from the client's own address and port */
-    assert_int_equal(hpfc_rdt_encode_request(HPFC_RDT_CMD_BIAS, 0, req), HPFC_RDT_OK);
-    send_to(hpfc_rdt_client_fd(&p.c), hpfc_rdt_server_port(&p.s), req, sizeof req);
-    assert_int_equal(serve(&p), HPFC_PORT_OK);
-    assert_int_equal(p.s.biases, 1);
+    spoofed_bias(&p);
     assert_int_equal(sample_read(&p, 9, &w), HPFC_PORT_OK);
     assert_true(fabs(w.w[2]) < 1e-6);                 /* the zeroed reading */
     assert_int_equal(w.healthy, 0);
@@ -705,16 +718,9 @@ static void test_loop_unrequested_bias(void **st)
 static void test_loop_bias_grace(void **st)
 {
     pair p;
-    hpfc_rdt_server_config sc;
-    hpfc_rdt_client_config cc;
     hpfc_port_wrench w;
-    uint8_t req[HPFC_RDT_REQUEST_LEN];
     (void)st;
-    server_cfg(&sc);
-    client_cfg(&cc);
-    pair_open(&p, &sc, &cc);
-    start_stream(&p);
-    assert_int_equal(sample_read(&p, 8, &w), HPFC_PORT_OK);
+    open_streaming(&p, &w);
     assert_int_equal(hpfc_rdt_client_bias(&p.c), HPFC_PORT_OK);
     assert_int_equal(serve(&p), HPFC_PORT_OK);
     assert_int_equal(sample_read(&p, 9, &w), HPFC_PORT_OK);
@@ -726,9 +732,7 @@ static void test_loop_bias_grace(void **st)
     assert_int_equal(sample_read(&p, 10, &w), HPFC_PORT_OK);
     assert_int_equal(w.healthy, 1);
     fake_now += 2000u * MS;
-    assert_int_equal(hpfc_rdt_encode_request(HPFC_RDT_CMD_BIAS, 0, req), HPFC_RDT_OK);
-    send_to(hpfc_rdt_client_fd(&p.c), hpfc_rdt_server_port(&p.s), req, sizeof req);
-    assert_int_equal(serve(&p), HPFC_PORT_OK);
+    spoofed_bias(&p);
     assert_int_equal(sample_read(&p, 11, &w), HPFC_PORT_OK);
     assert_int_equal(w.healthy, 0);
     assert_int_equal(p.st.unrequested_bias, 1);
