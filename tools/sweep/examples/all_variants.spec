@@ -1,0 +1,11 @@
+# Every scenario of sim/scenarios/ with every commutation variant on both plants: the
+# grid a change to the controller or the plants must complete (6 x 2 x 5 x 2 = 120 jobs).
+# tools/sweep/sweep run tools/sweep/examples/all_variants.spec --jobs 2
+[sweep]
+name = all_variants
+scenario = sim/scenarios/approach.ini sim/scenarios/demo_patch.ini sim/scenarios/e1_circle_obstacle.ini sim/scenarios/e2_dynamic.ini sim/scenarios/e3_fast_target.ini sim/scenarios/patch_raster.ini
+plant = ode cvode
+
+[grid]
+controller.eq = sign tanh quasi-continuous twisting super-twisting
+controller.in = pos tanhp
