@@ -222,7 +222,7 @@ static void ref_derivatives(const hpfc_state *s, const hpfc_ref *ref, double dt,
 }
 
 /* Lines 6-10: constraint functions, commutation terms and the level-1 task. */
-static int level1_task(const hpfc_ctrl *c, hpfc_pending *s, const hpfc_input *in,
+static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
                        const double F[6], const double dF[6], const hpfc_contact_in *ci,
                        hpfc_output *out, hpfc_mat *A, double *b)
 {
@@ -382,14 +382,22 @@ static void filter_wrench(const hpfc_state *s, const hpfc_params *p, const hpfc_
     }
 }
 
-/* The commit of a period known good: line 21 (the values the next period differentiates
- * against) and what the period advanced on the side. */
-static void commit(hpfc_state *s, const hpfc_pending *pd, const hpfc_input *in,
-                   const double F[6], const double dref[6])
+/* A period refused after the contact machine and the integrals advanced: they go back
+ * to what they were, and nothing else of the state was written yet. */
+static hpfc_status refuse(hpfc_ctrl *c, hpfc_output *out, hpfc_status st)
 {
     int i;
-    s->contact = pd->contact;
-    for (i = 0; i < 3; ++i) s->st_int[i] = pd->st_int[i];
+    c->state.contact = c->work.saved.contact;
+    for (i = 0; i < 3; ++i) c->state.st_int[i] = c->work.saved.st_int[i];
+    return finish(out, st);
+}
+
+/* The commit of a period known good, line 21: the values the next period differentiates
+ * against. */
+static void commit(hpfc_state *s, const hpfc_input *in, const double F[6],
+                   const double dref[6])
+{
+    int i;
     for (i = 0; i < 6; ++i) s->F_filt[i] = F[i];
     s->ref_prev = in->ref.pose;
     for (i = 0; i < 6; ++i) s->ref_twist_prev[i] = dref[i];
@@ -400,8 +408,7 @@ static void commit(hpfc_state *s, const hpfc_pending *pd, const hpfc_input *in,
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 {
     hpfc_work *w;
-    const hpfc_state *s;
-    hpfc_pending *pd;
+    hpfc_state *s;
     const hpfc_params *p;
     hpfc_nullspace ns;
     hpfc_pinv_tol tol;
@@ -424,11 +431,11 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     n = c->chain.n;
     tol.rtol = p->pinv_rtol;
     tol.atol = p->pinv_atol;
-    /* c->state changes only at a commit; until then the period advances copies. */
+    /* Until the commit only the contact machine and the integrals change, and a refusal
+     * puts them back. */
     s = &c->state;
-    pd = &w->next;
-    pd->contact = s->contact;
-    for (i = 0; i < 3; ++i) pd->st_int[i] = s->st_int[i];
+    w->saved.contact = s->contact;
+    for (i = 0; i < 3; ++i) w->saved.st_int[i] = s->st_int[i];
 
     filter_wrench(s, p, in, F, dF);
     for (i = 0; i < 6; ++i) out->wrench_f[i] = F[i];
@@ -446,27 +453,27 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     ci.tcp = &w->kin.tcp;
     ci.dt = in->dt;
     ci.first = !s->started;
-    out->events = hpfc_contact_update(&pd->contact, p, &ci);
-    out->mode = pd->contact.mode;
+    out->events = hpfc_contact_update(&s->contact, p, &ci);
+    out->mode = s->contact.mode;
     if (out->events & HPFC_EV_CONTACT)
-        for (i = 0; i < 3; ++i) pd->st_int[i] = 0.0;
+        for (i = 0; i < 3; ++i) s->st_int[i] = 0.0;
 
     /* Lines 7-10 and 15-16: level 1. */
-    rows1 = level1_task(c, pd, in, F, dF, &ci, out, &w->A, b1);
+    rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A, b1);
     out->rows1 = rows1;
-    if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return finish(out, HPFC_E_RANGE);
+    if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return refuse(c, out, HPFC_E_RANGE);
     for (i = 0; i < n; ++i) qdd[i] = 0.0;
     (void)hpfc_nullspace_init(&ns, n);
     /* Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed and
      * the step stops, so a partial level 1 is not worth computing. */
     st = hpfc_level_add(&ns, &w->A, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0],
                         HPFC_LEVEL_WHOLE);
-    if (st != HPFC_OK) return finish(out, st);
+    if (st != HPFC_OK) return refuse(c, out, st);
     out->res[0] = residual(&w->A, b1, qdd);
     /* A rank loss, whose measurement was valid, still commits, so the next period's
      * differences are consistent. */
     if (out->rank1 < rows1) {
-        commit(&c->state, pd, in, F, dref);
+        commit(s, in, F, dref);
         return finish(out, HPFC_E_RANK_LOSS);
     }
 
@@ -478,11 +485,11 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     /* Lines 11-12 and 17-18: level 2. */
     rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
     if (!(finite_acc(finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
-        return finish(out, HPFC_E_RANGE);
+        return refuse(c, out, HPFC_E_RANGE);
     if (rows2 > 0) {
         st = hpfc_level_add(&ns, &w->A, w->b, &tol, qdd, &w->svd, &out->rank2,
                             &out->factor[1], 0);
-        if (st != HPFC_OK) return finish(out, st);
+        if (st != HPFC_OK) return refuse(c, out, st);
         out->res[1] = residual(&w->A, w->b, qdd);
         for (i = 0; i < n; ++i) share[1][i] = qdd[i] - share[0][i];
     }
@@ -511,8 +518,8 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
                      (const double(*)[HPFC_MAX_DOF])share, qdd, out->alpha, &out->limit_flags);
     /* Validated parameters and checked inputs keep this finite; should anything still
      * overflow, the joints see zero and the state stays as it was. */
-    if (!all_finite(qdd, n)) return finish(out, HPFC_E_RANGE);
-    commit(&c->state, pd, in, F, dref);
+    if (!all_finite(qdd, n)) return refuse(c, out, HPFC_E_RANGE);
+    commit(s, in, F, dref);
     if (out->limit_flags & (HPFC_LIM_LEVEL1 | HPFC_LIM_TCP_LEVEL1)) return finish(out, HPFC_E_LIMIT);
     for (i = 0; i < n; ++i) out->qdd_c[i] = qdd[i];
     c->state.steps++;

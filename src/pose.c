@@ -211,26 +211,35 @@ int hpfc_pose_is_finite(const hpfc_pose *T)
     return 1;
 }
 
+/* |x| <= tol, false for a NaN */
+static int within(double x, double tol)
+{
+    return fabs(x) <= tol;
+}
+
 int hpfc_rot_is_proper(const double R[3][3], double tol)
 {
-    double det;
-    int i, j;
+    double c[3][3], det;
+    int i;
     if (R == NULL) {
         return 0;
     }
-    /* Negated comparisons: a NaN or an infinity in R makes a dot product or the
-     * determinant NaN or infinite, and fails them, with no separate finite check. */
     for (i = 0; i < 3; ++i) {
-        for (j = i; j < 3; ++j) {
-            const double d = R[0][i] * R[0][j] + R[1][i] * R[1][j] + R[2][i] * R[2][j]
-                             - ((i == j) ? 1.0 : 0.0);
-            if (!(fabs(d) <= tol)) {
-                return 0;
-            }
-        }
+        c[0][i] = R[i][0];
+        c[1][i] = R[i][1];
+        c[2][i] = R[i][2];
     }
-    det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1])
-          - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
-          + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
-    return fabs(det - 1.0) <= tol;
+    /* Written out (it runs on every hpfc_step). A NaN or an infinity in R makes a dot
+     * product or the determinant NaN or infinite and fails within(), so no separate
+     * finite check is needed. */
+    det = c[0][0] * (c[1][1] * c[2][2] - c[1][2] * c[2][1])
+          - c[0][1] * (c[1][0] * c[2][2] - c[1][2] * c[2][0])
+          + c[0][2] * (c[1][0] * c[2][1] - c[1][1] * c[2][0]);
+    return within(c[0][0] * c[0][0] + c[0][1] * c[0][1] + c[0][2] * c[0][2] - 1.0, tol) &
+           within(c[1][0] * c[1][0] + c[1][1] * c[1][1] + c[1][2] * c[1][2] - 1.0, tol) &
+           within(c[2][0] * c[2][0] + c[2][1] * c[2][1] + c[2][2] * c[2][2] - 1.0, tol) &
+           within(c[0][0] * c[1][0] + c[0][1] * c[1][1] + c[0][2] * c[1][2], tol) &
+           within(c[0][0] * c[2][0] + c[0][1] * c[2][1] + c[0][2] * c[2][2], tol) &
+           within(c[1][0] * c[2][0] + c[1][1] * c[2][1] + c[1][2] * c[2][2], tol) &
+           within(det - 1.0, tol);
 }

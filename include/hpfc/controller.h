@@ -94,15 +94,15 @@ typedef struct {
 typedef struct {
     hpfc_contact_state contact;
     double st_int[3];
-} hpfc_pending;
+} hpfc_saved;
 
 /** Scratch of one period; caller-owned so nothing lives on a hidden heap and its size
  *  is visible (sizeof). Contents are meaningful only inside hpfc_step. */
 typedef struct {
     hpfc_kin kin;
-    hpfc_pending next;             /**< this period's contact machine and integrals:
-                                        copied into hpfc_ctrl.state only once the step is
-                                        known good, so an input whose products overflow
+    hpfc_saved saved;              /**< the contact machine and the integrals as they were
+                                        before this period: put back when the period is
+                                        refused, so that an input whose products overflow
                                         leaves the controller exactly as it was */
     hpfc_mat A;                    /**< task matrix of the current level */
     hpfc_svd svd;                  /**< the current level's singular values, when computed */
