@@ -1,6 +1,7 @@
 // hpfc's control period written conventionally, for comparison only (never in the
-// library): ALGORITHM.md 6 lines 1-21 with hpfc's conventions, solved with Eigen 3
-// JacobiSVD pseudoinverses, explicit N_i = N_{i-1} (I - pinv(M_i) M_i), M_i = A_i N_{i-1}.
+// library): the paper's Table 1 (docs/method.md sec. 2) with hpfc's conventions, solved
+// with Eigen 3 JacobiSVD pseudoinverses, explicit N_i = N_{i-1} (I - pinv(M_i) M_i),
+// M_i = A_i N_{i-1}.
 // The parts of hpfc_step that are not linear algebra are hpfc's own functions here, as
 // the kinematics are: the contact mode machine (contact.h), the joint-limit rows and the
 // velocity / acceleration limit scaling (joint_limits.h).

@@ -10,7 +10,7 @@
 
 #include "port.h"
 
-/* COB-IDs (PROTOCOLS.md 2). The per-node services add the node id 1..127. */
+/* COB-IDs of CiA 301 (docs/cia402.md). The per-node services add the node id 1..127. */
 #define HPFC_CO_COB_NMT    0x000u
 #define HPFC_CO_COB_SYNC   0x080u
 #define HPFC_CO_COB_EMCY   0x080u   /**< + node */

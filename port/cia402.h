@@ -12,7 +12,7 @@
 #include "canopen.h"
 #include "port.h"
 
-/* Controlword commands (PROTOCOLS.md 2). */
+/* Controlword commands of CiA 402 (docs/cia402.md). */
 #define HPFC_CIA402_CW_DISABLE_VOLTAGE 0x0000u
 #define HPFC_CIA402_CW_QUICK_STOP      0x0002u
 #define HPFC_CIA402_CW_SHUTDOWN        0x0006u
@@ -21,7 +21,7 @@
 #define HPFC_CIA402_CW_FAULT_RESET     0x0080u   /**< acts on the 0 -> 1 edge of bit 7 */
 #define HPFC_CIA402_CW_HALT            0x0100u
 
-/** Drive power states, decoded from the statusword with the masks of PROTOCOLS.md. */
+/** Drive power states, decoded from the statusword with CiA 402's masks (cia402.md). */
 typedef enum {
     HPFC_CIA402_S_UNKNOWN = 0,       /**< no statusword yet, or one matching no pattern */
     HPFC_CIA402_S_NOT_READY,         /**< 0x4F -> 0x00 */

@@ -21,9 +21,9 @@ void hpfc_cia402_emu_cfg_default(hpfc_cia402_emu_cfg *c, uint8_t node)
 
 uint16_t hpfc_cia402_emu_statusword(hpfc_cia402_state s)
 {
-    /* The pattern bits of PROTOCOLS.md plus bits a master must mask away: 4 voltage
-     * enabled, 5 quick stop (where the pattern leaves it free), 9 remote, 12 follows
-     * the command value (operation enabled in CSP/CSV). */
+    /* The pattern bits of CiA 402 (docs/cia402.md) plus bits a master must mask away:
+     * 4 voltage enabled, 5 quick stop (where the pattern leaves it free), 9 remote,
+     * 12 follows the command value (operation enabled in CSP/CSV). */
     switch (s) {
     case HPFC_CIA402_S_NOT_READY: return 0x0200u;
     case HPFC_CIA402_S_SWITCH_ON_DISABLED: return 0x0250u;

@@ -198,7 +198,7 @@ int hpfc_rdt_wrench_to_counts(const hpfc_rdt_scale *s, const double w[6],
 
 int hpfc_rdt_status_healthy(uint32_t status)
 {
-    /* Bit meanings are unconfirmed (PROTOCOLS.md 1): any set bit is a fault. */
+    /* Bit meanings are unconfirmed (docs/rdt.md): any set bit is a fault. */
     return status == 0u;
 }
 

@@ -15,7 +15,7 @@
  *  Ethernet frame (1472 bytes of UDP payload), so a larger count cannot be a real one. */
 #define HPFC_RDT_MAX_BUFFERED 40u
 
-/** Request commands (PROTOCOLS.md 1). */
+/** Request commands (ATI's Net F/T manual, RDT section; docs/rdt.md). */
 enum {
     HPFC_RDT_CMD_STOP = 0x0000,
     HPFC_RDT_CMD_START_REALTIME = 0x0002,

@@ -188,7 +188,7 @@ int main(int argc, char **argv)
         for (i = 0; i < 6; ++i) NUM(c_F[i], F[i]);
         ++rows;
         if (hpfc_kin_eval(&chain, q, &kin) != HPFC_OK) continue;
-        /* A_1's rows as hpfc_step forms them (ALGORITHM.md 3.3) */
+        /* A_1's rows as hpfc_step forms them (docs/method.md sec. 2.6) */
         for (k = 0; k < 7; ++k) {
             double fxy = hypot(F[0], F[1]);
             row[0][k] = p.K_eq[0] * kin.Jn[2][k];

@@ -29,7 +29,7 @@ double hpfc_s_eq(hpfc_eq_mode mode, const hpfc_eq_gains *g, double phi, double s
     case HPFC_EQ_TANH:
         return tanh(phi / g->K_ss);
     case HPFC_EQ_QUASI_CONTINUOUS:
-        /* Second-order options act on sigma and its rate, not on phi (ALGORITHM 3.3). */
+        /* Second-order options act on sigma and its rate, not on phi (paper 3.5.2). */
         return hpfc_sign(dsigma + g->K_qc * sqrt(fabs(sigma)) * hpfc_sign(sigma));
     case HPFC_EQ_TWISTING:
         return hpfc_sign(dsigma) + g->K_t * hpfc_sign(sigma);

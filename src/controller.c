@@ -1,6 +1,6 @@
-/* One control period of the paper (ALGORITHM.md section 6): input checks, kinematics,
- * the level-1 sliding-mode constraints, level-2 tracking, level-3 home, solved in
- * priority order. Every failure leaves qdd_c at zero and says why. */
+/* One control period of the paper (its Table 1; docs/method.md sec. 2): input checks,
+ * kinematics, the level-1 sliding-mode constraints, level-2 tracking, level-3 home,
+ * solved in priority order. Every failure leaves qdd_c at zero and says why. */
 #include "hpfc/controller.h"
 
 #include "hpfc/commutation.h"

@@ -150,7 +150,7 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(nonneg_fin(p->K_3p) && gain_ok(p->K_3p), "K_3p");
     for (i = 0; i < n; ++i) REQUIRE(fin(p->q0[i]), "q0");
     /* A round-off-level cut-off inverts the ~1e-16 singular values that the projected
-     * tasks carry in floating point (ALGORITHM.md 2): refuse it. */
+     * tasks carry in floating point (docs/method.md sec. 5): refuse it. */
     REQUIRE(fin(p->pinv_rtol) && p->pinv_rtol >= 1e-6 && p->pinv_rtol < 1.0, "pinv_rtol");
     REQUIRE(nonneg_fin(p->pinv_atol), "pinv_atol");
     REQUIRE(pos_fin(p->dt_min_ratio) && p->dt_min_ratio <= 1.0, "dt_min_ratio");

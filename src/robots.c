@@ -1,4 +1,4 @@
-/* Built-in arm models (hpfc/robots.h), numbers exactly as in ROBOTS.md and the sources:
+/* Built-in arm models (hpfc/robots.h), numbers exactly as in the sources (docs/robots.md):
  * RethinkRobotics/sawyer_robot @d1ef3d0c : sawyer_description/urdf/sawyer_base.urdf.xacro;
  * frankaemika/franka_ros @c11f000c : franka_description/robots/common/franka_arm.xacro
  * (= Craig DH of frankaemika/docs @1da6bd33 : source/control_parameters.rst);

@@ -1,5 +1,6 @@
-/* Sensor reading -> controller wrench convention (ALGORITHM.md 3.1), and the first-order
- * low-pass the port applies at the sensor rate when the sensor does not filter. */
+/* Sensor reading -> controller wrench convention (docs/method.md sec. 1), and the
+ * first-order low-pass the port applies at the sensor rate when the sensor does not
+ * filter. */
 #include "hpfc/wrench.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
 /* The switching (commutation) terms of the level-1 sliding modes: five for the
- * equalities, two for the inequality (ALGORITHM.md 3.3). Pure functions, so each can
+ * equalities, two for the inequality (docs/method.md sec. 4). Pure functions, so each can
  * be pinned by tests and reused by tools. */
 #ifndef HPFC_COMMUTATION_H
 #define HPFC_COMMUTATION_H

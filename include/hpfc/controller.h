@@ -1,4 +1,4 @@
-/* The control period of the paper (ALGORITHM.md section 6, lines 1-21): sliding-mode
+/* The control period of the paper (Table 1, lines 1-22; docs/method.md): sliding-mode
  * force constraints at level 1, reference tracking at level 2, home configuration at
  * level 3, solved by task priority. The caller owns the context; nothing allocates. */
 #ifndef HPFC_CONTROLLER_H
@@ -76,7 +76,7 @@ typedef struct {
     double alpha[3];               /**< scale of each level's share (1 = unscaled) */
 } hpfc_output;
 
-/** Controller memory between periods (ALGORITHM.md line 21 and the filter). */
+/** Controller memory between periods (Table 1, lines 21-22, and the filter). */
 typedef struct {
     int started;                   /**< 0 until the first successful step */
     double F_filt[6];              /**< filter state = previous filtered wrench (F_prev) */

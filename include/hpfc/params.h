@@ -12,7 +12,7 @@
 extern "C" {
 #endif
 
-/** Commutation term of the three level-1 equalities (ALGORITHM.md 3.3). */
+/** Commutation term of the three level-1 equalities (docs/method.md sec. 4). */
 typedef enum {
     HPFC_EQ_SIGN = 0,             /**< sign(phi), eq. 22 */
     HPFC_EQ_TANH = 1,             /**< tanh(phi / K_ss), eq. 26 */

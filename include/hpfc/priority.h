@@ -1,4 +1,4 @@
-/* Task-priority recursion (ALGORITHM.md section 2) with the null-space projector kept
+/* Task-priority recursion (paper eqs. 5-7; docs/method.md sec. 5) with the projector kept
  * as an orthonormal basis Z of its range, N = Z' Z, instead of as an n x n matrix. A
  * level decomposes only its task in free coordinates, C = A Z' (m x f, f = n - k free
  * directions), reduced by Householder reflections to a p x p triangle (p = min(m, f))

@@ -1,5 +1,5 @@
-/* The paper's metrics over a run (ALGORITHM.md section 8): TEC, MCA, CCA, CCF,
- * E_in_xy, E_eq_z, E_eq_ab, ERT, plus the extremes a safety review asks for.
+/* The paper's metrics over a run (its sec. 5.5; docs/method.md sec. 9): TEC, MCA, CCA,
+ * CCF, E_in_xy, E_eq_z, E_eq_ab, ERT, plus the extremes a safety review asks for.
  * Samples are pushed once per control period; the spectra are taken at the end. */
 #ifndef HPFC_SIM_METRICS_H
 #define HPFC_SIM_METRICS_H

@@ -36,8 +36,8 @@ struct sim_plant {
     char err[256];                 /**< why the last call failed */
 };
 
-/** Creates the Open Dynamics Engine plant of the chain (Sawyer: link inertias of
- *  ROBOTS.md) at q0, at rest, in scene. 0 on success, else err says why. */
+/** Creates the Open Dynamics Engine plant of the chain (Sawyer: link inertias of its
+ *  URDF, docs/sim-ode.md) at q0, at rest, in scene. 0 on success, else err says why. */
 int sim_plant_ode_create(sim_plant *p, const sim_scene *scene, const hpfc_chain *chain,
                          const double *q0);
 

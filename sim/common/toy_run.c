@@ -1,5 +1,5 @@
 /* Closed loop of hpfc_step and the toy plant for the E1-like scenario, with the
- * paper's metrics (ALGORITHM.md 8) computed on the fly, no allocation. */
+ * paper's metrics (docs/method.md sec. 9) computed on the fly, no allocation. */
 #include "toy_run.h"
 
 #include <math.h>

@@ -41,7 +41,7 @@
 /* Below this tangential speed the friction pyramid keeps ODE's own directions. */
 #define OP_SLIP_EPS 1e-9
 
-/* Sawyer inertials (ROBOTS.md, sawyer_base.urdf.xacro): mass, COM in the link frame,
+/* Sawyer inertials (sawyer_base.urdf.xacro, docs/robots.md): mass, COM in the link frame,
  * Ixx Iyy Izz Ixy Ixz Iyz about the COM in the link frame. */
 typedef struct {
     double m;
@@ -59,8 +59,8 @@ static const op_inertial sawyer_links[7] = {
     {0.3292, {-8.0726e-6, 0.0085838, -0.0049566}, {3.1105e-4, 2.1549e-4, 3.5976e-4, 1.4771e-6, -3.7074e-7, -8.4533e-6}},
 };
 /* The head hangs on l0 (head_pan origin 0 0 0.2965, pan angle 0): its COM in l0's frame.
- * ROBOTS.md gives no head inertia: a solid sphere of 50 mm radius stands in (ODE rejects
- * the singular inertia of a point mass). */
+ * Its inertia tensor is not modelled: a solid sphere of 50 mm radius stands in (ODE
+ * rejects the singular inertia of a point mass). */
 static const double sawyer_head_m = 1.5795;
 static const double sawyer_head_r = 0.05;
 static const double sawyer_head_c[3] = {0.0053207, -2.6549e-5, 0.2965 + 0.1021};

@@ -266,7 +266,7 @@ static void test_frames_byte_exact(void **st)
     assert_int_equal(id.node, 0x25);
     f.can_id = 0x181 | CAN_EFF_FLAG;
     assert_int_equal(hpfc_co_classify(&f, &id), HPFC_PORT_E_PROTO);
-    /* Statusword patterns of PROTOCOLS.md, with don't-care bits set. */
+    /* CiA 402's statusword patterns (docs/cia402.md), with don't-care bits set. */
     assert_int_equal(hpfc_cia402_decode_sw(0x0000), HPFC_CIA402_S_NOT_READY);
     assert_int_equal(hpfc_cia402_decode_sw(0xFFB0 & ~0x4F), HPFC_CIA402_S_NOT_READY);
     assert_int_equal(hpfc_cia402_decode_sw(0x0270), HPFC_CIA402_S_SWITCH_ON_DISABLED);

@@ -1,5 +1,6 @@
-/* The metrics of ALGORITHM.md 8 against hand-computed values: energy and mean infinity
- * norm of a known signal, the band-limited amplitude of a pure tone, the violation mean. */
+/* The metrics of docs/method.md sec. 9 against hand-computed values: energy and mean
+ * infinity norm of a known signal, the band-limited amplitude of a pure tone, the
+ * violation mean. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>

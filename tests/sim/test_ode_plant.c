@@ -1,8 +1,9 @@
 /* The ODE plant against physics worked out by hand: the velocity servo and its lag, the
- * effort limit against an inertia computed here from ROBOTS.md, holding against gravity,
- * contact force = k x penetration, the sensor's sign, Coulomb friction, the face's tilt
- * stiffness, an obstacle, a moving target, bad input, a diverged state (a plant fault,
- * also to the sim loop) and determinism. */
+ * effort limit against an inertia computed here from the URDF's inertials
+ * (docs/sim-ode.md), holding against gravity, contact force = k x penetration, the
+ * sensor's sign, Coulomb friction, the face's tilt stiffness, an obstacle, a moving
+ * target, bad input, a diverged state (a plant fault, also to the sim loop) and
+ * determinism. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -192,7 +193,8 @@ static void test_velocity_follow(void **st)
     r.p.destroy(&r.p);
 }
 
-/* Sawyer inertials of ROBOTS.md, typed again here as the oracle's own copy. */
+/* Sawyer inertials of sawyer_base.urdf.xacro (docs/sim-ode.md), typed again here as the
+ * oracle's own copy. */
 static const double tab_m[7] = {5.3213, 4.505, 1.745, 2.5097, 1.1136, 1.5625, 0.3292};
 static const double tab_c[7][3] = {
     {0.024366, 0.010969, 0.14363}, {-0.0030849, -0.026811, 0.092521},
@@ -224,8 +226,8 @@ static void test_effort_limit(void **st)
     /* j0 (vertical axis, no gravity torque, 80 N m) asked for 1.5 rad/s: the servo lag
      * alone would want 150 rad/s^2 at once, more than 80 N m / I_z gives, so j0
      * accelerates at exactly effort / I_z (the rest of the arm held rigid by its
-     * servos), I_z computed here from ROBOTS.md, the head (1.5795 kg sphere of 50 mm
-     * radius on l0 at z 0.3986) and the tool. */
+     * servos), I_z computed here from the URDF's inertials, the head (1.5795 kg sphere
+     * of 50 mm radius on l0 at z 0.3986) and the tool. */
     rig r;
     hpfc_kin k;
     double cmd[7] = {1.5, 0, 0, 0, 0, 0, 0}, Iz = 0.0, alpha, qd3 = 0.0, slope;

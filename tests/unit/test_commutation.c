@@ -1,5 +1,5 @@
 /* Commutation terms of the level-1 sliding modes against their definitions
- * (ALGORITHM.md 3.3): the edge cases pos(0) = 1, tanhp below zero, sign(0) = 0,
+ * (docs/method.md sec. 4): the edge cases pos(0) = 1, tanhp below zero, sign(0) = 0,
  * the second-order options acting on sigma, and the super-twisting integral. */
 #include <stdarg.h>
 #include <stddef.h>

@@ -1,4 +1,4 @@
-/* hpfc_step against the definitions of ALGORITHM.md: level 1 solved exactly when its
+/* hpfc_step against the definitions of docs/method.md: level 1 solved exactly when its
  * active rows have full rank, the lower levels only in its null space, level 3 leaving
  * levels 1-2 untouched, the inequality using no rank while inactive, rank loss at a
  * singular configuration, and every input error answered with zero acceleration. */
@@ -27,8 +27,8 @@ static double norm(const double *x, int n)
 }
 
 /* The paper's three levels alone: no joint-limit rows, no command scaling, so the
- * oracles below (ALGORITHM.md 3-4) describe the whole command. Both have tests of their
- * own in test_joint_limits.c. */
+ * oracles below (docs/method.md secs. 2.6-2.9) describe the whole command. Both have
+ * tests of their own in test_joint_limits.c. */
 static void paper_levels(hpfc_params *p)
 {
     p->u_jl = 0.0;
@@ -80,7 +80,7 @@ static void random_input(rng_state *r, const hpfc_chain *c, hpfc_input *in, int 
     in->dt = 0.02;
 }
 
-/* Level 1 rebuilt from ALGORITHM.md 3.2-3.3 and the step's own phi/sigma (first-step
+/* Level 1 rebuilt from docs/method.md sec. 3 and the step's own phi/sigma (first-step
  * values are checked separately), independent of the controller's assembly code. */
 static int level1_oracle(const hpfc_params *p, const hpfc_kin *k, const hpfc_output *o,
                          const double F[6], hpfc_mat *A, double *b)

@@ -1,7 +1,7 @@
 /* Unit tests of src/kin.c and src/robots.c: J and Jn against central finite differences of
  * the FK pose (all three arms, with and without a random tool, random chains with tilted
- * axes), the ROBOTS.md check values, Panda URDF origins against the Craig DH table, and
- * chain/argument validation. */
+ * axes), the check values of docs/robots.md, Panda URDF origins against the Craig DH
+ * table, and chain/argument validation. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -359,7 +359,8 @@ static void print_pose(const char *what, const hpfc_pose *T)
                   T->R[1][0], T->R[1][1], T->R[1][2], T->R[2][0], T->R[2][1], T->R[2][2]);
 }
 
-/* ROBOTS.md prints 4 digits: positions to 5e-5 m (bound 1e-4), R to 5e-5 (bound 1e-4). */
+/* The Sawyer check values of docs/robots.md have 4 digits: positions to 5e-5 m (bound
+ * 1e-4), R to 5e-5 (bound 1e-4). */
 #define P_TOL 1e-4
 #define R_TOL 1e-4
 
@@ -471,7 +472,7 @@ static void test_robot_data(void **state)
     hpfc_chain c;
     int i;
     (void)state;
-    /* Spot values straight from ROBOTS.md. */
+    /* Spot values straight from the URDF (docs/robots.md). */
     assert_int_equal(hpfc_robot_sawyer(&c), HPFC_OK);
     ASSERT_NEAR(c.joint[1].lower, -3.8095, 0.0);
     ASSERT_NEAR(c.joint[1].upper, 2.2736, 0.0);

@@ -1,5 +1,5 @@
 /* The basis form of the task-priority recursion against the textbook form of
- * ALGORITHM.md section 2 computed with explicit n x n matrices:
+ * the paper's eqs. 5-7 (docs/method.md sec. 5) computed with explicit n x n matrices:
  *   qdd_i = qdd_{i-1} + pinv(A_i N_{i-1}) (b_i - A_i qdd_{i-1})
  *   N_i   = N_{i-1} (I - pinv(A_i N_{i-1}) A_i N_{i-1})                       */
 #include <stdarg.h>
