@@ -43,8 +43,10 @@ typedef struct {
     double dt;                     /**< time since the previous period, s (nominally Ts) */
 } hpfc_input;
 
-/** Everything worth logging about one period. Valid after HPFC_OK and after
- *  HPFC_E_RANK_LOSS; after an input or parameter error only qdd_c (zero) and status. */
+/** Everything worth logging about one period. Valid after HPFC_OK and HPFC_E_LIMIT (the
+ *  command the limits refused is not in qdd_c); after HPFC_E_RANK_LOSS the wrench, the
+ *  level-1 fields and the mode, with levels 2 and 3 zero (not reached); after an input,
+ *  parameter or convergence error only qdd_c (zero) and status. */
 typedef struct {
     double qdd_c[HPFC_MAX_DOF];    /**< commanded joint accelerations, rad/s^2; all zero
                                         whenever the status is not HPFC_OK */
@@ -150,8 +152,9 @@ hpfc_status hpfc_mode_request(hpfc_ctrl *c, hpfc_mode_req r);
  *  input, including finite inputs so extreme that a quantity the step forms from them
  *  (filtered wrench, rates, constraint functions, task right-hand sides) is not finite;
  *  HPFC_E_CHAIN, HPFC_E_PARAM when c's chain or parameters were overwritten after
- *  hpfc_init with values it cannot run on (joint count, Ts, dt bounds): on all of these
- *  c->state is untouched, bit for bit. HPFC_E_RANK_LOSS when the active level-1 rows are
+ *  hpfc_init with values it cannot run on (joint count, Ts, dt bounds);
+ *  HPFC_E_NO_CONVERGENCE when an SVD did not converge: on all of these c->state is
+ *  untouched, bit for bit. HPFC_E_RANK_LOSS when the active level-1 rows are
  *  not of full rank, HPFC_E_LIMIT when level 1 alone does not fit the joint or TCP
  *  limits (state advanced in both, since the measurement was valid). On every error
  *  out->qdd_c is all zero: the port must then bring the joints to a controlled stop. */
