@@ -33,7 +33,8 @@ SIMC_SRC  := $(wildcard sim/common/*.c)
 SIMC_OBJ  := $(patsubst sim/common/%.c,$(BUILD)/obj/sim/common/%.o,$(SIMC_SRC))
 # Only the pseudoinverse test links LAPACK: it is the oracle, never a dependency.
 LAPACK_LIBS := -llapack -lblas
-TEST_LIBS   := -lcmocka -lm
+# -pthread: the port layer's log writer thread (port/logwriter.c)
+TEST_LIBS   := -lcmocka -lm -pthread
 
 # Simulated plants (ODE, SUNDIALS CVODE + libccd): only sim binaries and sim tests
 # link them; the core never does.
@@ -42,7 +43,7 @@ SIMP_OBJ  := $(patsubst sim/plants/%.c,$(BUILD)/obj/sim/plants/%.o,$(SIMP_SRC))
 SIMA_SRC  := $(wildcard sim/app/*.c)
 SIMA_OBJ  := $(patsubst sim/app/%.c,$(BUILD)/obj/sim/app/%.o,$(SIMA_SRC))
 SIM_LIBS  := -lode -lccd -lsundials_cvode -lsundials_nvecserial -lsundials_sunlinsoldense \
-             -lsundials_sunmatrixdense -lm
+             -lsundials_sunmatrixdense -lm -pthread
 SIMT_SRC  := $(wildcard tests/sim/test_*.c)
 SIMT_BIN  := $(patsubst tests/sim/%.c,$(BUILD)/tests/sim_%,$(SIMT_SRC))
 

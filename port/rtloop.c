@@ -24,6 +24,7 @@ const char *hpfc_rt_reason_str(hpfc_rt_reason r)
     case HPFC_RT_OVERRUN_STREAK: return "overrun streak";
     case HPFC_RT_PORT_ERROR: return "port error";
     case HPFC_RT_FORCE_LIMIT: return "force beyond the stop limit";
+    case HPFC_RT_GUARD: return "the guard refused the period or the command";
     }
     return "unknown";
 }
@@ -156,56 +157,50 @@ static int at_range(const hpfc_rt_cfg *c, const double w[6])
     return 0;
 }
 
-static void log_row(hpfc_rt_loop *L, double t, const hpfc_input *in, const hpfc_output *o,
-                    const hpfc_guard_out *g, int ran)
-{
-    int i, n = L->ctrl->chain.n;
-    if (!L->log) return;
-    /* best effort: a log that cannot be written must not disturb the cycle */
-    (void)fprintf(L->log, "%.6f", t);
-    for (i = 0; i < n; ++i) (void)fprintf(L->log, ",%.9g", in->q[i]);
-    for (i = 0; i < 6; ++i) (void)fprintf(L->log, ",%.6g", in->wrench[i]);
-    for (i = 0; i < n; ++i) (void)fprintf(L->log, ",%.6g", ran ? o->qdd_c[i] : 0.0);
-    for (i = 0; i < n; ++i) (void)fprintf(L->log, ",%.9g", g->v[i]);
-    (void)fprintf(L->log, ",%d,%d,%u\n", ran ? (int)o->status : -1, (int)L->stats.reason, g->flags);
-}
-
-hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now_ns)
-{
-    hpfc_port *p = L->port;
-    const hpfc_rt_cfg *c = &L->cfg;
-    const int n = L->ctrl->chain.n;
-    hpfc_port_joints js;
-    hpfc_port_wrench ws;
+/* What one cycle carries from stage to stage. */
+typedef struct {
+    uint64_t deadline_ns, now_ns;
+    double t, dt;                  /* s since the start; the period, between deadlines */
     hpfc_input in;
     hpfc_output out;
     hpfc_guard_out g;
-    const double *qdd = NULL;
-    double t, dt;
-    int r, i, ran = 0;
+    const double *qdd;             /* the command for the guard, NULL: none yet */
+    int ran;                       /* hpfc_step ran this cycle */
+} rt_cycle;
 
+/* The clock: time since the first cycle and the period. The period is the time between
+ * deadlines, not between wake-ups: a late wake-up followed by a punctual one would
+ * otherwise hand the controller a dt of a few us (measured: a fault after 28 s at 1 ms
+ * on this VM). After skipped periods it is a whole number of periods. */
+static void stage_clock(hpfc_rt_loop *L, rt_cycle *k)
+{
+    const hpfc_rt_cfg *c = &L->cfg;
     if (!L->started) {
         L->started = 1;
-        L->t0_ns = now_ns;
-        L->last_ns = deadline_ns - c->period_ns;
+        L->t0_ns = k->now_ns;
+        L->last_ns = k->deadline_ns - c->period_ns;
     }
-    t = (double)(now_ns - L->t0_ns) * 1e-9;
-    /* The period is the time between deadlines, not between wake-ups: a late wake-up
-     * followed by a punctual one would otherwise hand the controller a dt of a few us
-     * (measured: a fault after 28 s at 1 ms on this VM). After skipped periods it is a
-     * whole number of periods. */
-    dt = deadline_ns > L->last_ns ? (double)(deadline_ns - L->last_ns) * 1e-9
-                                  : (double)c->period_ns * 1e-9;
-    L->last_ns = deadline_ns;
+    k->t = (double)(k->now_ns - L->t0_ns) * 1e-9;
+    k->dt = k->deadline_ns > L->last_ns ? (double)(k->deadline_ns - L->last_ns) * 1e-9
+                                        : (double)c->period_ns * 1e-9;
+    L->last_ns = k->deadline_ns;
     L->stats.cycles++;
-    hist_add(&L->stats.wake_latency, (int64_t)(now_ns - deadline_ns));
-    memset(&in, 0, sizeof in);
-    memset(&out, 0, sizeof out);
+    hist_add(&L->stats.wake_latency, (int64_t)(k->now_ns - k->deadline_ns));
+}
 
-    /* read */
-    r = p->ops->read_joints(p, &js, c->joint_wait_ns);
+/* Read: the newest joint state and sensor sample; a non-finite one is invalid data, as
+ * a lost one: counted, the last valid one stays, and the age check turns a run of them
+ * into a stop. */
+static void stage_read(hpfc_rt_loop *L, const rt_cycle *k)
+{
+    hpfc_port *p = L->port;
+    const int n = L->ctrl->chain.n;
+    hpfc_port_joints js;
+    hpfc_port_wrench ws;
+    int r, i, ok;
+    r = p->ops->read_joints(p, &js, L->cfg.joint_wait_ns);
     if (r == HPFC_PORT_OK) {
-        int ok = js.n == n;
+        ok = js.n == n;
         for (i = 0; ok && i < n; ++i)
             if (!isfinite(js.q[i]) || !isfinite(js.qd[i])) ok = 0;
         if (ok) {
@@ -216,15 +211,13 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
             L->stats.invalid_samples++;
         }
     } else if (r == HPFC_PORT_E_DEVICE) {
-        begin_stop(L, HPFC_RT_DRIVE_FAULT, t);
+        begin_stop(L, HPFC_RT_DRIVE_FAULT, k->t);
     } else if (r < 0 && r != HPFC_PORT_E_TIMEOUT) {
-        begin_stop(L, HPFC_RT_PORT_ERROR, t);
+        begin_stop(L, HPFC_RT_PORT_ERROR, k->t);
     }
     r = p->ops->read_wrench(p, &ws);
     if (r == HPFC_PORT_OK) {
-        /* A non-finite sample is invalid data, as a lost one: it is counted and the last
-         * valid sample stays; the age check turns a run of them into a stop. */
-        int ok = 1;
+        ok = 1;
         for (i = 0; i < 6; ++i)
             if (!isfinite(ws.w[i])) ok = 0;
         if (ok) {
@@ -238,144 +231,215 @@ hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now
             L->stats.invalid_samples++;
         }
     } else if (r == HPFC_PORT_E_DEVICE) {
-        begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
+        begin_stop(L, HPFC_RT_SENSOR_FAULT, k->t);
     } else if (r < 0 && r != HPFC_PORT_E_TIMEOUT) {
-        begin_stop(L, HPFC_RT_PORT_ERROR, t);
+        begin_stop(L, HPFC_RT_PORT_ERROR, k->t);
     }
+}
 
-    /* watchdog: age of the newest data, device health */
-    {
-        uint64_t jt = L->have_joints ? L->joints.t_ns : L->t0_ns;
-        uint64_t wt = L->have_wrench ? L->wrench.t_ns : L->t0_ns;
-        if (now_ns > jt && now_ns - jt > c->max_joint_age_ns) {
-            L->stats.joint_stale_cycles++;
-            begin_stop(L, HPFC_RT_JOINTS_STALE, t);
-        }
-        if (c->max_frozen_ns && L->have_wrench && L->wrench.t_ns > L->wrench_changed_ns &&
-            L->wrench.t_ns - L->wrench_changed_ns > c->max_frozen_ns) {
-            L->stats.sensor_stale_cycles++;
-            L->stats.sensor_frozen_cycles++;
-            begin_stop(L, HPFC_RT_SENSOR_STALE, t);
-        }
-        if (now_ns > wt && now_ns - wt > c->max_sensor_age_ns) {
-            L->stats.sensor_stale_cycles++;
-            begin_stop(L, HPFC_RT_SENSOR_STALE, t);
-        }
-        if (L->have_wrench && !L->wrench.healthy) begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
-        /* second line of defence: a sensor that clips silently still reads at its range */
-        if (L->have_wrench && at_range(c, L->wrench.w)) {
-            L->stats.sensor_overrange_cycles++;
-            begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
-        }
-        if (L->have_joints) {
-            uint32_t all = (n >= 32) ? 0xFFFFFFFFu : ((1u << n) - 1u);
-            if (L->joints.fault_mask || (L->joints.enabled_mask & all) != all ||
-                (L->joints.robot_flags & HPFC_PORT_ROBOT_STOPPED))
-                begin_stop(L, HPFC_RT_DRIVE_FAULT, t);
-        }
+/* Watchdog: the age of the newest data, a frozen sensor, device health, the duration. */
+static void stage_watchdog(hpfc_rt_loop *L, const rt_cycle *k)
+{
+    const hpfc_rt_cfg *c = &L->cfg;
+    const int n = L->ctrl->chain.n;
+    const double t = k->t;
+    uint64_t jt = L->have_joints ? L->joints.t_ns : L->t0_ns;
+    uint64_t wt = L->have_wrench ? L->wrench.t_ns : L->t0_ns;
+    if (k->now_ns > jt && k->now_ns - jt > c->max_joint_age_ns) {
+        L->stats.joint_stale_cycles++;
+        begin_stop(L, HPFC_RT_JOINTS_STALE, t);
     }
-    if (!L->stopping && c->duration_ns && now_ns - L->t0_ns >= c->duration_ns)
+    if (c->max_frozen_ns && L->have_wrench && L->wrench.t_ns > L->wrench_changed_ns &&
+        L->wrench.t_ns - L->wrench_changed_ns > c->max_frozen_ns) {
+        L->stats.sensor_stale_cycles++;
+        L->stats.sensor_frozen_cycles++;
+        begin_stop(L, HPFC_RT_SENSOR_STALE, t);
+    }
+    if (k->now_ns > wt && k->now_ns - wt > c->max_sensor_age_ns) {
+        L->stats.sensor_stale_cycles++;
+        begin_stop(L, HPFC_RT_SENSOR_STALE, t);
+    }
+    if (L->have_wrench && !L->wrench.healthy) begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
+    /* second line of defence: a sensor that clips silently still reads at its range */
+    if (L->have_wrench && at_range(c, L->wrench.w)) {
+        L->stats.sensor_overrange_cycles++;
+        begin_stop(L, HPFC_RT_SENSOR_FAULT, t);
+    }
+    if (L->have_joints) {
+        uint32_t all = (n >= 32) ? 0xFFFFFFFFu : ((1u << n) - 1u);
+        if (L->joints.fault_mask || (L->joints.enabled_mask & all) != all ||
+            (L->joints.robot_flags & HPFC_PORT_ROBOT_STOPPED))
+            begin_stop(L, HPFC_RT_DRIVE_FAULT, t);
+    }
+    if (!L->stopping && c->duration_ns && k->now_ns - L->t0_ns >= c->duration_ns)
         begin_stop(L, HPFC_RT_DONE, t);
+}
 
-    /* software bias at rest, then control; the payload's weight, when modelled, is
-     * removed first, at the current orientation */
-    if (!L->stopping && L->have_joints && L->have_wrench) {
-        double w[6];
-        for (i = 0; i < 6; ++i) w[i] = L->wrench.w[i];
-        hpfc_status pst = c->payload ? hpfc_payload_compensate_at(c->payload, &L->ctrl->chain,
-                                                                 L->joints.q, L->wrench.w, w)
-                                     : HPFC_OK;
+/* The sensor reading with the modelled tool's weight removed at the current orientation
+ * (a copy of the reading when there is no payload model). */
+static hpfc_status compensated(const hpfc_rt_loop *L, double w[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) w[i] = L->wrench.w[i];
+    if (!L->cfg.payload) return HPFC_OK;
+    return hpfc_payload_compensate_at(L->cfg.payload, &L->ctrl->chain, L->joints.q,
+                                      L->wrench.w, w);
+}
+
+/* The software bias window at rest: the mean of the samples is the bias (RDT's 0x0042). */
+static void bias_sample(hpfc_rt_loop *L, const double w[6])
+{
+    int i;
+    L->bias_count++;
+    for (i = 0; i < 6; ++i) {
+        L->bias_sum[i] += w[i];
+        L->mount.bias[i] = L->bias_sum[i] / (double)L->bias_count;
+    }
+}
+
+/* Control: one controller period on the compensated, mapped reading. */
+static void run_controller(hpfc_rt_loop *L, rt_cycle *k, const double w[6])
+{
+    const int n = L->ctrl->chain.n;
+    hpfc_status st;
+    int i;
+    for (i = 0; i < n; ++i) {
+        k->in.q[i] = L->joints.q[i];
+        k->in.qd[i] = L->joints.qd[i];
+    }
+    st = hpfc_wrench_to_tcp(&L->mount, w, k->in.wrench);
+    /* the reference's clock starts with control, after the bias window */
+    L->ref_fn(L->ref_user, k->t - L->cfg.bias_time_s, &k->in.ref);
+    k->in.dt = k->dt;
+    if (st == HPFC_OK) st = hpfc_step(L->ctrl, &k->in, &k->out);
+    k->ran = 1;
+    if (st != HPFC_OK) {
+        L->stats.ctrl_status = st;
+        begin_stop(L, HPFC_RT_CONTROLLER_FAULT, k->t);
+    } else {
+        k->qdd = k->out.qdd_c;
+        if (force_beyond(&L->cfg, k->in.wrench)) begin_stop(L, HPFC_RT_FORCE_LIMIT, k->t);
+    }
+}
+
+/* Control stage: the bias window at rest, then the controller; while a ramp runs, the
+ * force limits still hold: a force beyond them turns it into the fast stop (the stop's
+ * first reason is kept). */
+static void stage_control(hpfc_rt_loop *L, rt_cycle *k)
+{
+    static const double zero[HPFC_MAX_DOF];
+    double w[6], f[6];
+    hpfc_status pst;
+    if (!L->have_joints || !L->have_wrench) return;
+    if (!L->stopping) {
+        pst = compensated(L, w);
         if (pst != HPFC_OK) {
             /* a payload model that cannot be applied must not feed a zero wrench */
             L->stats.ctrl_status = pst;
-            begin_stop(L, HPFC_RT_CONTROLLER_FAULT, t);
-        } else if (t < c->bias_time_s) {
-            static const double zero[HPFC_MAX_DOF];
-            /* the mean of the samples at rest is the software bias (RDT's 0x0042) */
-            L->bias_count++;
-            for (i = 0; i < 6; ++i) {
-                L->bias_sum[i] += w[i];
-                L->mount.bias[i] = L->bias_sum[i] / (double)L->bias_count;
-            }
-            qdd = zero;
+            begin_stop(L, HPFC_RT_CONTROLLER_FAULT, k->t);
+        } else if (k->t < L->cfg.bias_time_s) {
+            bias_sample(L, w);
+            k->qdd = zero;
         } else {
-            hpfc_status st;
-            for (i = 0; i < n; ++i) {
-                in.q[i] = L->joints.q[i];
-                in.qd[i] = L->joints.qd[i];
-            }
-            st = hpfc_wrench_to_tcp(&L->mount, w, in.wrench);
-            /* the reference's clock starts with control, after the bias window */
-            L->ref_fn(L->ref_user, t - c->bias_time_s, &in.ref);
-            in.dt = dt;
-            if (st == HPFC_OK) st = hpfc_step(L->ctrl, &in, &out);
-            ran = 1;
-            if (st != HPFC_OK) {
-                L->stats.ctrl_status = st;
-                begin_stop(L, HPFC_RT_CONTROLLER_FAULT, t);
-            } else {
-                qdd = out.qdd_c;
-                if (force_beyond(c, in.wrench)) begin_stop(L, HPFC_RT_FORCE_LIMIT, t);
-            }
+            run_controller(L, k, w);
         }
-    } else if (L->stopping && !L->guard.fast && L->have_joints && L->have_wrench &&
-               t >= c->bias_time_s) {
-        /* during a ramp the force limits still hold: a force beyond them turns the ramp
-         * into the fast stop (the stop's first reason is kept) */
-        double w[6], f[6];
-        for (i = 0; i < 6; ++i) w[i] = L->wrench.w[i];
-        if ((!c->payload || hpfc_payload_compensate_at(c->payload, &L->ctrl->chain, L->joints.q,
-                                                       L->wrench.w, w) == HPFC_OK) &&
-            hpfc_wrench_to_tcp(&L->mount, w, f) == HPFC_OK && force_beyond(c, f))
-            begin_stop(L, HPFC_RT_FORCE_LIMIT, t);
+    } else if (!L->guard.fast && k->t >= L->cfg.bias_time_s && compensated(L, w) == HPFC_OK &&
+               hpfc_wrench_to_tcp(&L->mount, w, f) == HPFC_OK && force_beyond(&L->cfg, f)) {
+        begin_stop(L, HPFC_RT_FORCE_LIMIT, k->t);
     }
+}
 
-    /* guard and send: nothing can leave here that is not finite and within limits.
-     * Before the first sample of each kind there is nothing to control: the command
-     * stays at rest (a NULL qdd would make the guard stop for good). */
-    {
-        static const double rest[HPFC_MAX_DOF];
-        if (!L->stopping && qdd == NULL) qdd = rest;
-        hpfc_guard_step(&L->guard, L->stopping ? NULL : qdd, dt, &g);
+/* Guard and send: nothing leaves here that is not finite and within the limits. Before
+ * the first sample of each kind there is nothing to control: the command stays at rest
+ * (a NULL qdd would make the guard stop for good). */
+static void stage_guard_send(hpfc_rt_loop *L, rt_cycle *k)
+{
+    static const double rest[HPFC_MAX_DOF];
+    const hpfc_rt_cfg *c = &L->cfg;
+    const int n = L->ctrl->chain.n;
+    hpfc_port_cmd cmd;
+    int i;
+    if (!L->stopping && k->qdd == NULL) k->qdd = rest;
+    hpfc_guard_step(&L->guard, L->stopping ? NULL : k->qdd, k->dt, &k->g);
+    if (k->g.flags & (HPFC_GUARD_VEL_CLAMP | HPFC_GUARD_ACC_CLAMP)) L->stats.guard_clamps++;
+    /* the guard stopping on its own (a period it cannot integrate, a non-finite command)
+     * is a stop of the loop too, with its own reason */
+    if (!L->stopping && (k->g.flags & (HPFC_GUARD_BAD_DT | HPFC_GUARD_NONFINITE)))
+        begin_stop(L, HPFC_RT_GUARD, k->t);
+    if (!L->have_joints) {
+        if (L->stopping) k->g.flags |= HPFC_GUARD_STOPPED; /* never commanded: no ramp */
+        return;
     }
-    if (g.flags & (HPFC_GUARD_VEL_CLAMP | HPFC_GUARD_ACC_CLAMP)) L->stats.guard_clamps++;
-    if (L->have_joints) {
-        hpfc_port_cmd cmd;
-        memset(&cmd, 0, sizeof cmd);
-        cmd.kind = c->cmd_kind;
-        cmd.n = n;
-        for (i = 0; i < n; ++i) {
-            cmd.v[i] = c->cmd_kind == HPFC_CMD_POSITION ? g.q[i] : g.v[i];
-            if (!isfinite(cmd.v[i])) {
-                L->stats.nonfinite_cmds++;
-                cmd.v[i] = c->cmd_kind == HPFC_CMD_POSITION ? L->joints.q[i] : 0.0;
-            }
-            if (fabs(g.v[i]) > L->stats.max_abs_cmd) L->stats.max_abs_cmd = fabs(g.v[i]);
+    memset(&cmd, 0, sizeof cmd);
+    cmd.kind = c->cmd_kind;
+    cmd.n = n;
+    for (i = 0; i < n; ++i) {
+        cmd.v[i] = c->cmd_kind == HPFC_CMD_POSITION ? k->g.q[i] : k->g.v[i];
+        if (!isfinite(cmd.v[i])) {
+            L->stats.nonfinite_cmds++;
+            cmd.v[i] = c->cmd_kind == HPFC_CMD_POSITION ? L->joints.q[i] : 0.0;
         }
-        cmd.echo_seq = L->joints.seq;
-        cmd.stop = (g.flags & HPFC_GUARD_STOPPED) ? 1 : 0;
-        if (p->ops->write_cmd(p, &cmd) < 0) begin_stop(L, HPFC_RT_PORT_ERROR, t);
-    } else if (L->stopping) {
-        g.flags |= HPFC_GUARD_STOPPED; /* never commanded anything: nothing to ramp */
+        if (fabs(k->g.v[i]) > L->stats.max_abs_cmd) L->stats.max_abs_cmd = fabs(k->g.v[i]);
     }
-    log_row(L, t, &in, &out, &g, ran);
-    if (L->on_cycle) L->on_cycle(L->on_cycle_user, t, &in, &out, ran, g.v, g.flags);
+    cmd.echo_seq = L->joints.seq;
+    cmd.stop = (k->g.flags & HPFC_GUARD_STOPPED) ? 1 : 0;
+    if (L->port->ops->write_cmd(L->port, &cmd) < 0) begin_stop(L, HPFC_RT_PORT_ERROR, k->t);
+}
 
+/* The row handed to the log ring (no formatting, no write here). */
+static void log_push(hpfc_rt_loop *L, const rt_cycle *k)
+{
+    hpfc_rt_log_row w;
+    int i, n = L->ctrl->chain.n;
+    if (!L->log) return;
+    w.t = k->t;
+    w.n = n;
+    for (i = 0; i < n; ++i) {
+        w.q[i] = k->in.q[i];
+        w.qdd[i] = k->ran ? k->out.qdd_c[i] : 0.0;
+        w.v[i] = k->g.v[i];
+    }
+    for (i = 0; i < 6; ++i) w.wrench[i] = k->in.wrench[i];
+    w.status = k->ran ? (int)k->out.status : -1;
+    w.reason = (int)L->stats.reason;
+    w.guard_flags = k->g.flags;
+    if (hpfc_rt_log_push(L->log, &w)) L->stats.log_dropped++;
+}
+
+/* Account: the log row, the observer, the compute time and the overrun streak. */
+static void stage_account(hpfc_rt_loop *L, const rt_cycle *k)
+{
+    const hpfc_rt_cfg *c = &L->cfg;
+    uint64_t end;
+    log_push(L, k);
+    if (L->on_cycle) L->on_cycle(L->on_cycle_user, k->t, &k->in, &k->out, k->ran, k->g.v, k->g.flags);
     /* overrun: this cycle ended after the next deadline */
-    {
-        uint64_t end = p->now_ns ? p->now_ns() : now_ns;
-        hist_add(&L->stats.compute, (int64_t)(end - now_ns));
-        if (end > deadline_ns + c->period_ns) {
-            L->stats.overruns++;
-            if (++L->overrun_streak > (int)L->stats.max_overrun_streak)
-                L->stats.max_overrun_streak = (uint64_t)L->overrun_streak;
-            if (L->overrun_streak >= c->max_overrun_streak) begin_stop(L, HPFC_RT_OVERRUN_STREAK, t);
-        } else {
-            L->overrun_streak = 0;
-        }
+    end = L->port->now_ns ? L->port->now_ns() : k->now_ns;
+    hist_add(&L->stats.compute, (int64_t)(end - k->now_ns));
+    if (end > k->deadline_ns + c->period_ns) {
+        L->stats.overruns++;
+        if (++L->overrun_streak > (int)L->stats.max_overrun_streak)
+            L->stats.max_overrun_streak = (uint64_t)L->overrun_streak;
+        if (L->overrun_streak >= c->max_overrun_streak) begin_stop(L, HPFC_RT_OVERRUN_STREAK, k->t);
+    } else {
+        L->overrun_streak = 0;
     }
-    if (L->stopping && (g.flags & HPFC_GUARD_STOPPED)) {
-        L->stats.t_end = t;
+}
+
+hpfc_rt_reason hpfc_rt_cycle(hpfc_rt_loop *L, uint64_t deadline_ns, uint64_t now_ns)
+{
+    rt_cycle k;
+    memset(&k, 0, sizeof k);
+    k.deadline_ns = deadline_ns;
+    k.now_ns = now_ns;
+    stage_clock(L, &k);
+    stage_read(L, &k);
+    stage_watchdog(L, &k);
+    stage_control(L, &k);
+    stage_guard_send(L, &k);
+    stage_account(L, &k);
+    if (L->stopping && (k.g.flags & HPFC_GUARD_STOPPED)) {
+        L->stats.t_end = k.t;
         return L->stats.reason;
     }
     return HPFC_RT_RUNNING;
@@ -454,7 +518,7 @@ void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s)
                      "\"overruns\":%llu,\"max_overrun_streak\":%llu,\"skipped_periods\":%llu,"
                      "\"sensor_stale_cycles\":%llu,\"joint_stale_cycles\":%llu,\"nonfinite_cmds\":%llu,"
                      "\"guard_clamps\":%llu,\"invalid_samples\":%llu,\"sensor_frozen_cycles\":%llu,"
-                     "\"sensor_overrange_cycles\":%llu,\"fast_stop\":%d,",
+                     "\"sensor_overrange_cycles\":%llu,\"log_dropped\":%llu,\"fast_stop\":%d,",
                   hpfc_rt_reason_str(s->reason), hpfc_status_str(s->ctrl_status),
                   (unsigned long long)s->cycles, (unsigned long long)s->overruns,
                   (unsigned long long)s->max_overrun_streak, (unsigned long long)s->skipped_periods,
@@ -462,7 +526,8 @@ void hpfc_rt_stats_json(FILE *f, const hpfc_rt_stats *s)
                   (unsigned long long)s->nonfinite_cmds, (unsigned long long)s->guard_clamps,
                   (unsigned long long)s->invalid_samples,
                   (unsigned long long)s->sensor_frozen_cycles,
-                  (unsigned long long)s->sensor_overrange_cycles, s->fast_stop);
+                  (unsigned long long)s->sensor_overrange_cycles,
+                  (unsigned long long)s->log_dropped, s->fast_stop);
     json_num(f, "max_abs_cmd", s->max_abs_cmd, 6, 1);
     json_num(f, "t_stop_begin", s->t_stop_begin, 6, 1);
     json_num(f, "t_end", s->t_end, 6, 1);

@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "hpfc/hpfc.h"
+#include "logring.h"
 #include "port.h"
 #include "safety.h"
 
@@ -26,7 +27,10 @@ typedef enum {
     HPFC_RT_CONTROLLER_FAULT = 7,  /**< hpfc_step returned an error (see ctrl_status) */
     HPFC_RT_OVERRUN_STREAK = 8,    /**< too many periods in a row missed their deadline */
     HPFC_RT_PORT_ERROR = 9,        /**< the port failed (see the port's err) */
-    HPFC_RT_FORCE_LIMIT = 10       /**< a measured force beyond the configured stop limit */
+    HPFC_RT_FORCE_LIMIT = 10,      /**< a measured force beyond the configured stop limit */
+    HPFC_RT_GUARD = 11             /**< the guard refused the period (dt negative, not
+                                        finite or beyond HPFC_GUARD_DT_MAX) or the command
+                                        (not finite) and stopped on its own */
 } hpfc_rt_reason;
 
 const char *hpfc_rt_reason_str(hpfc_rt_reason r);
@@ -97,6 +101,7 @@ typedef struct {
                                         watchdog (max_frozen_ns) */
     uint64_t sensor_overrange_cycles; /**< cycles whose newest sample was at or beyond
                                         sat_frac of the configured sensor range */
+    uint64_t log_dropped;          /**< log rows lost to a full ring (the drain too slow) */
     int fast_stop;                 /**< 1: the stop was (or became) the guard's fast stop */
     hpfc_rt_hist wake_latency;     /**< actual wake-up minus deadline */
     hpfc_rt_hist compute;          /**< wake-up to command sent */
@@ -123,7 +128,9 @@ typedef struct {
     uint64_t wrench_changed_ns;    /**< time of the last sample whose values differed */
     double bias_sum[6];
     long bias_count;
-    FILE *log;                     /**< optional CSV per cycle */
+    hpfc_rt_log_ring *log;         /**< optional: a row per cycle into this ring, which
+                                        another thread drains (hpfc_rt_log_drain): the
+                                        cycle itself never formats or writes */
     hpfc_rt_cycle_fn on_cycle;     /**< optional observer (metrics, plots) */
     void *on_cycle_user;
 } hpfc_rt_loop;

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "logwriter.h"
 #include "metrics.h"
 #include "output.h"
 #include "port_socketcan.h"
@@ -181,6 +182,8 @@ int main(int argc, char **argv)
     static hpfc_port port;
     static hpfc_port_udp udp;
     static hpfc_port_socketcan scan;
+    static hpfc_rt_log_ring ring;
+    static hpfc_rt_log_writer logw;
     static const char *const switches[] = {"--lock", NULL};
     hpfc_port_udp_cfg uc;
     hpfc_chain chain;
@@ -278,7 +281,16 @@ int main(int argc, char **argv)
         port.ops->close(&port);
         return 2;
     }
-    L.log = log;
+    if (log) {
+        /* the rows leave the loop's thread through the ring; this thread writes them */
+        hpfc_rt_log_init(&ring);
+        L.log = &ring;
+        if (hpfc_rt_log_writer_start(&logw, &ring, log, chain.n)) {
+            fprintf(stderr, "hpfc-run: --log: cannot start the log thread\n");
+            port.ops->close(&port);
+            return 3;
+        }
+    }
     L.on_cycle = on_cycle;
     if (metrics_init(&mt, chain.n, sc.params.Ts, (size_t)(o.duration / sc.params.Ts) + 16)) return 3;
     signal(SIGINT, on_signal);
@@ -286,7 +298,14 @@ int main(int argc, char **argv)
     why = hpfc_rt_run(&L, &stop_flag, err, sizeof err);
     if (err[0]) fprintf(stderr, "hpfc-run: %s\n", err);
     port.ops->close(&port);
-    if (log && output_close(log, "hpfc-run", o.logpath)) out_bad = 1;
+    if (log) {
+        hpfc_rt_log_writer_stop(&logw);
+        if (ring.dropped || ring.write_errors)
+            fprintf(stderr, "hpfc-run: --log: %llu rows dropped (ring full), %llu not written\n",
+                    (unsigned long long)ring.dropped, (unsigned long long)ring.write_errors);
+        if (ring.write_errors) out_bad = 1;
+        if (output_close(log, "hpfc-run", o.logpath)) out_bad = 1;
+    }
     metrics_finish(&mt, &mr);
     {
         json_writer w;

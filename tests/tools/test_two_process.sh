@@ -13,6 +13,7 @@
 #  - a bias the controller did not ask for (--sensor-bias-at, as from a host spoofing
 #    the controller's address) ends in a fast stop on a sensor fault;
 #  - hpfc-run's two sockets are bound to 127.0.0.1;
+#  - hpfc-run --log writes a header and one row per cycle, through the log ring;
 #  - no run sends a non-finite command;
 #  - hpfc-run's output is strict JSON, and a run whose output cannot be written
 #    (/dev/full) ends with exit 2 and a message.
@@ -66,8 +67,14 @@ compare() { # name
   done
 }
 
-run_pair nominal "" ""
+run_pair nominal "" "--log $tmp/nominal.csv"
 [ "$(cat "$tmp/nominal.rc")" = 0 ] && ok "nominal: completed" || no "nominal: exit $(cat "$tmp/nominal.rc"): $(cat "$tmp/nominal.err")"
+# the log leaves the loop's thread through the ring: a header and a row per cycle
+rows=$(($(wc -l < "$tmp/nominal.csv") - 1)); cyc=$(field "$tmp/nominal.json" cycles)
+head -1 "$tmp/nominal.csv" | grep -q '^t,q0,q1,.*,status,reason,guard_flags$' && [ "$rows" = "$cyc" ] \
+  && [ "$(field "$tmp/nominal.json" log_dropped)" = 0 ] \
+  && ok "nominal: --log has the header and $rows rows, one per cycle, none dropped" \
+  || no "nominal: --log: $rows rows for $cyc cycles, dropped $(field "$tmp/nominal.json" log_dropped)"
 compare nominal
 [ "$(field "$tmp/nominal.json" nonfinite_cmds)" = 0 ] && ok "nominal: no non-finite command" || no "nominal: non-finite commands"
 /usr/bin/python3 -c 'import json, sys
