@@ -12,12 +12,13 @@
 #include <string.h>
 
 #include "cli.h"
+#include "job.h"
 #include "logwriter.h"
 #include "metrics.h"
 #include "output.h"
 #include "port_socketcan.h"
 #include "port_udp.h"
-#include "reference.h"
+#include "rt_setup.h"
 #include "rtloop.h"
 #include "scenario.h"
 
@@ -25,16 +26,12 @@ static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig) { (void)sig; stop_flag = 1; }
 
 static sim_scenario sc;
-static hpfc_pose tcp0;
 static metrics mt;
 static double max_fxy, max_abs_v, max_dfz_after, t_settle = -1.0;
+static int job_periods;
 static long nonfinite_sent;
 
-static void ref_fn(void *user, double t, hpfc_ref *ref)
-{
-    (void)user;
-    sim_reference(&sc, &tcp0, t, ref);
-}
+static sim_job job;
 
 static void on_cycle(void *user, double t, const hpfc_input *in, const hpfc_output *o, int ran,
                      const double *v, unsigned flags)
@@ -46,6 +43,7 @@ static void on_cycle(void *user, double t, const hpfc_input *in, const hpfc_outp
         if (!isfinite(v[i])) nonfinite_sent++;
         else if (fabs(v[i]) > max_abs_v) max_abs_v = fabs(v[i]);
     }
+    if (ran && o->status == HPFC_OK) sim_job_observe(&job, t - sc.bias_time, o, job_periods++ == 0);
     if (ran && o->status == HPFC_OK) {
         double phi[METRICS_PHI] = {o->phi_eq[0], o->phi_eq[1], o->phi_eq[2], o->phi_in};
         double fxy = hypot(in->wrench[0], in->wrench[1]);
@@ -206,7 +204,7 @@ int main(int argc, char **argv)
     /* Bound to loopback when both peers are there: no other host can reach the sockets
      * (and the README's promise holds); a cell network needs the interface's address. */
     if (!o.local && is_loopback(o.saddr) && is_loopback(o.raddr)) o.local = "127.0.0.1";
-    if (hpfc_robot_sawyer(&chain) != HPFC_OK || hpfc_kin_fk(&chain, sc.q0, &tcp0) != HPFC_OK) return 3;
+    if (hpfc_robot_sawyer(&chain) != HPFC_OK || sim_job_init(&job, &sc, &ctrl, &chain)) return 3;
     {
         const char *bad = NULL;
         hpfc_status st = hpfc_init(&ctrl, &chain, &sc.params, &bad);
@@ -217,12 +215,13 @@ int main(int argc, char **argv)
         }
     }
     (void)hpfc_sensor_mount_from_chain(&chain, &mount);
-    lim.n = chain.n;
-    for (i = 0; i < chain.n; ++i) {
-        lim.v_max[i] = chain.joint[i].vel_max;
-        lim.a_max[i] = 10.0;
+    /* the loop as hpfc-sim configures it (sim/app/rt_setup.c), then this program's
+     * options: --duration is the control time after the bias window, as there */
+    sc.duration = o.duration;
+    if (sim_rt_setup(&sc, &chain, o.stop_time, &cfg, &lim, err, sizeof err)) {
+        fprintf(stderr, "hpfc-run: %s\n", err);
+        return 2;
     }
-    lim.stop_time_s = o.stop_time;
 
     hpfc_port_udp_config_default(&uc);
     uc.sensor.sensor_addr = o.saddr;
@@ -255,23 +254,18 @@ int main(int argc, char **argv)
         if (port.ops) port.ops->close(&port);
         return 3;
     }
-    hpfc_rt_cfg_default(&cfg, (uint64_t)(sc.params.Ts * 1e9 + 0.5));
-    cfg.duration_ns = (uint64_t)(o.duration * 1e9);
     cfg.max_sensor_age_ns = (uint64_t)(o.sens_age * 1e6);
     cfg.max_joint_age_ns = (uint64_t)(o.joint_age * 1e6);
     cfg.max_frozen_ns = (uint64_t)(o.frozen * 1e6 + 0.5);
     cfg.sat_frac = o.sat_frac;
-    for (i = 0; i < 6; ++i) cfg.sensor_range[i] = o.range_set ? o.range[i] : sc.sensor.range[i];
+    if (o.range_set)
+        for (i = 0; i < 6; ++i) cfg.sensor_range[i] = o.range[i];
     cfg.max_overrun_streak = (int)o.streak;
-    cfg.Fz_stop = sc.Fz_stop;
-    cfg.Fxy_stop = sc.Fxy_stop;
     cfg.cmd_kind = HPFC_CMD_VELOCITY;
     cfg.sched_fifo_prio = (int)o.fifo;
     cfg.lock_memory = o.lock;
     cfg.cpu = (int)o.cpu;
-    cfg.bias_time_s = sc.bias_time;
-    cfg.payload = sc.payload_comp ? &sc.payload : NULL;
-    if (hpfc_rt_init(&L, &cfg, &port, &ctrl, &mount, &lim, ref_fn, NULL, err, sizeof err)) {
+    if (hpfc_rt_init(&L, &cfg, &port, &ctrl, &mount, &lim, sim_job_ref, &job, err, sizeof err)) {
         fprintf(stderr, "hpfc-run: %s\n", err);
         port.ops->close(&port);
         return 2;

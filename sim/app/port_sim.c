@@ -14,7 +14,9 @@ static int advance(hpfc_port *p)
     /* bounded: a stalled caller catches up at most one second at once */
     int steps = 0;
     while (s->t_plant + 0.5 * s->plant_dt <= t_now && steps < (int)(1.0 / s->plant_dt)) {
-        if (s->plant.step(&s->plant, s->qd_cmd, s->plant_dt) || s->plant.read(&s->plant, &s->ps)) {
+        if (s->failed || s->plant.step(&s->plant, s->qd_cmd, s->plant_dt) ||
+            s->plant.read(&s->plant, &s->ps)) {
+            s->failed = 1;
             snprintf(p->err, sizeof p->err, "plant: %.200s", s->plant.err);
             return HPFC_PORT_E_DEVICE;
         }

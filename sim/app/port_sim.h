@@ -25,6 +25,8 @@ typedef struct {
                                         truth between two loop cycles */
     uint64_t t_origin;             /**< port clock at open = plant time 0 */
     int n, open;
+    int failed;                    /**< 1 once the plant failed (the reads then return
+                                        HPFC_PORT_E_DEVICE, plant.err says why) */
 } sim_port;
 
 /** Status word of a reading whose conversion had a channel beyond the sensor model's

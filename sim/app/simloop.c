@@ -1,4 +1,6 @@
-/* The sim loop of hpfc-sim (see simloop.h). */
+/* The sim loop of hpfc-sim (see simloop.h): the real-time loop's cycle (port/rtloop.c,
+ * the one hpfc-run runs on a robot) over the in-process simulated port on a virtual
+ * clock. An observer of each cycle writes the log and the metrics; it drives nothing. */
 #include "simloop.h"
 
 #include <math.h>
@@ -6,10 +8,14 @@
 #include <string.h>
 #include <time.h>
 
+#include "job.h"
 #include "output.h"
-#include "plant.h"
-#include "reference.h"
-#include "sensor_model.h"
+#include "port_sim.h"
+#include "rt_setup.h"
+#include "rtloop.h"
+
+/* The ramp of a controlled stop at the end of a run or on a fault, s: hpfc-run's. */
+#define SIM_STOP_TIME 0.3
 
 static double now_s(void)
 {
@@ -18,12 +24,10 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int create_plant(const sim_scenario *sc, const hpfc_chain *chain, sim_plant *p)
-{
-    memset(p, 0, sizeof *p);
-    if (sc->plant == SIM_PLANT_CVODE) return sim_plant_cvode_create(p, &sc->scene, chain, sc->q0);
-    return sim_plant_ode_create(p, &sc->scene, chain, sc->q0);
-}
+/* The virtual clock of the sim port and the loop, ns; advanced one period per cycle. */
+static uint64_t vclock;
+static uint64_t vnow(void) { return vclock; }
+#define VCLOCK_ORIGIN 1000000000u
 
 static void log_header(FILE *f, int n)
 {
@@ -50,36 +54,213 @@ static void put6(FILE *f, const double *x)
     for (i = 0; i < 6; ++i) fprintf(f, ",%.9g", x[i]);
 }
 
-/* The reading the controller's mapping receives: with payload compensation, the model's
- * weight at the current orientation removed (the software bias then sees no tool). */
-static hpfc_status compensated(const sim_scenario *sc, const hpfc_chain *chain, const double *q,
-                               const double raw[6], double out[6])
+/* What the schedule and the observer share for one run. */
+typedef struct {
+    const sim_scenario *sc;
+    sim_job job;                   /* the reference and the [mode] requests */
+    const sim_port *sp;
+    const hpfc_chain *cchain;      /* the controller's chain (its soft limits) */
+    FILE *log;
+    int progress;
+    sim_result *r;
+    metrics *mt;
+    int oom, had_contact, prev_contact, periods;
+    double t_touch, prev_p[3], progress_next;
+    double last_Fz, last_Fxy;      /* the measured forces of the last period */
+} sim_ctx;
+
+/* Events, touch, approach speed and limits of one period that ran. */
+static void observe_modes(sim_ctx *x, double t, const hpfc_input *in, const hpfc_output *out)
 {
+    sim_result *r = x->r;
+    const int n = x->cchain->n;
+    const int touch = (out->events & HPFC_EV_CONTACT) || (x->periods == 0 && out->mode == HPFC_MODE_CONTACT);
     int i;
-    if (sc->payload_comp) return hpfc_payload_compensate_at(&sc->payload, chain, q, raw, out);
-    for (i = 0; i < 6; ++i) out[i] = raw[i];
-    return HPFC_OK;
+    if (touch) {
+        x->t_touch = t;
+        if (r->t_first_contact < 0.0) r->t_first_contact = t;
+    }
+    sim_job_observe(&x->job, t, out, x->periods == 0);
+    r->ev_contact += (out->events & HPFC_EV_CONTACT) != 0;
+    r->ev_lost += (out->events & HPFC_EV_LOST) != 0;
+    r->ev_no_surface += (out->events & HPFC_EV_NO_SURFACE) != 0;
+    r->ev_retracted += (out->events & HPFC_EV_RETRACTED) != 0;
+    if (t - x->t_touch <= 3.0 && out->wrench_f[2] > r->max_Fz_touch) r->max_Fz_touch = out->wrench_f[2];
+    if (out->mode == HPFC_MODE_APPROACH && x->periods > 0) {
+        double v = 0.0;
+        for (i = 0; i < 3; ++i) v += (out->tcp.p[i] - x->prev_p[i]) * out->tcp.R[i][2];
+        v /= x->sc->params.Ts;
+        if (v > r->max_v_approach) r->max_v_approach = v;
+    }
+    for (i = 0; i < 3; ++i) x->prev_p[i] = out->tcp.p[i];
+    for (i = 0; i < n; ++i) {
+        double ex = fmax(in->q[i] - x->cchain->joint[i].upper, x->cchain->joint[i].lower - in->q[i]);
+        if (fabs(out->qdd_c[i]) > r->max_abs_qdd) r->max_abs_qdd = fabs(out->qdd_c[i]);
+        if (ex > r->max_limit_excess) r->max_limit_excess = ex;
+    }
+    r->jl_periods += out->jl_rows > 0;
+    r->scaled_periods += (out->limit_flags & (HPFC_LIM_SCALED_2 | HPFC_LIM_SCALED_3)) != 0;
+    r->final_mode = out->mode;
+}
+
+/* The paper's metrics, the tracking error and the true contact forces of one period. */
+static void observe_metrics(sim_ctx *x, double t, const hpfc_input *in, const hpfc_output *out)
+{
+    const sim_scenario *sc = x->sc;
+    const sim_plant_state *ps = &x->sp->ps;
+    sim_result *r = x->r;
+    const double Fz_ref = sc->params.Fz_ref;
+    double Fxy = sqrt(in->wrench[0] * in->wrench[0] + in->wrench[1] * in->wrench[1]);
+    double err_xy = hypot(in->ref.pose.p[0] - out->tcp.p[0], in->ref.pose.p[1] - out->tcp.p[1]);
+    int use_ert = 1, i;
+    for (i = 0; i < sc->n_obst_area; ++i) {
+        const double *a = sc->obst_area[i];
+        if (in->ref.pose.p[0] >= a[0] && in->ref.pose.p[0] <= a[2] && in->ref.pose.p[1] >= a[1] &&
+            in->ref.pose.p[1] <= a[3])
+            use_ert = 0;
+    }
+    x->last_Fz = in->wrench[2];
+    x->last_Fxy = Fxy;
+    if (use_ert && t >= 2.0 && 1e3 * err_xy > r->max_err_after_mm) r->max_err_after_mm = 1e3 * err_xy;
+    /* The paper's metrics describe force regulation: periods in free air, approaching or
+     * retracting (the mode machine's, docs/contact.md) are left out. */
+    if (out->status == HPFC_OK && out->mode == HPFC_MODE_CONTACT) {
+        double phi[METRICS_PHI] = {out->phi_eq[0], out->phi_eq[1], out->phi_eq[2], out->phi_in};
+        double Fz = out->wrench_f[2];
+        if (metrics_push(x->mt, out->qdd_c, phi, out->in_active, Fxy, out->sigma_in,
+                         out->sigma_eq[0], out->sigma_eq[1], out->sigma_eq[2], err_xy, use_ert))
+            x->oom = 1;
+        if (r->t_settle < 0.0 && fabs(Fz - Fz_ref) < 1.5) r->t_settle = t;
+        if (r->t_settle >= 0.0 && t >= r->t_settle + 1.0 && fabs(Fz - Fz_ref) > r->max_dFz_after)
+            r->max_dFz_after = fabs(Fz - Fz_ref);
+        if (t >= 1.0) {
+            double a = fmax(fabs(out->sigma_eq[1]), fabs(out->sigma_eq[2]));
+            if (a > r->max_abs_Tab_after) r->max_abs_Tab_after = a;
+        }
+    }
+    {
+        /* lateral force of the tool on everything it touches, from the plant */
+        double fx = ps->contact_F[0] + ps->obstacle_F[0], fy = ps->contact_F[1] + ps->obstacle_F[1];
+        double tf = hypot(fx, fy);
+        if (tf > r->max_F_xy_true) r->max_F_xy_true = tf;
+    }
+    if (ps->target_contact) x->had_contact = 1;
+    /* a lift-off the controller was asked for is not a loss */
+    if (x->had_contact && x->prev_contact && !ps->target_contact && out->mode != HPFC_MODE_RETRACT &&
+        out->mode != HPFC_MODE_FREE)
+        r->contact_losses++;
+    x->prev_contact = ps->target_contact;
+}
+
+/* One log row: what the controller was given and did, and the plant's truth. */
+static void log_period(const sim_ctx *x, double t, const hpfc_input *in, const hpfc_output *out,
+                       const double *v)
+{
+    const sim_plant_state *ps = &x->sp->ps;
+    FILE *log = x->log;
+    const int n = x->cchain->n;
+    double w[3];
+    int i;
+    fprintf(log, "%.6f", t);
+    for (i = 0; i < n; ++i) fprintf(log, ",%.12g", in->q[i]);
+    for (i = 0; i < n; ++i) fprintf(log, ",%.12g", in->qd[i]);
+    put6(log, in->wrench);
+    hpfc_rot_log((const double(*)[3])in->ref.pose.R, w);
+    fprintf(log, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", in->ref.pose.p[0], in->ref.pose.p[1],
+            in->ref.pose.p[2], w[0], w[1], w[2]);
+    put6(log, in->ref.twist);
+    put6(log, in->ref.accel);
+    for (i = 0; i < n; ++i) fprintf(log, ",%.9g", out->qdd_c[i]);
+    for (i = 0; i < n; ++i) fprintf(log, ",%.9g", v[i]);
+    put6(log, x->sp->reading);
+    put6(log, out->wrench_f);
+    fprintf(log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d", out->sigma_eq[0], out->sigma_eq[1],
+            out->sigma_eq[2], out->phi_eq[0], out->phi_eq[1], out->phi_eq[2], out->sigma_in,
+            out->phi_in, out->in_active);
+    hpfc_rot_log((const double(*)[3])out->tcp.R, w);
+    fprintf(log, ",%.12g,%.12g,%.12g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%d", out->tcp.p[0],
+            out->tcp.p[1], out->tcp.p[2], w[0], w[1], w[2], ps->contact_F[0], ps->contact_F[1],
+            ps->contact_F[2], ps->target_contact, ps->obstacle_contact, (int)out->status);
+    fprintf(log, ",%d,%u,%u,%u\n", (int)out->mode, out->events, out->limit_flags, out->jl_mask);
+}
+
+/* The observer of every cycle: only the periods in which the controller ran are logged
+ * and measured (not the bias window, not the stop ramp), at the control time. */
+static void observe(void *user, double t_loop, const hpfc_input *in, const hpfc_output *out,
+                    int ran, const double *v, unsigned guard_flags)
+{
+    sim_ctx *x = user;
+    sim_result *r = x->r;
+    const double t = t_loop - x->sc->bias_time;
+    int i;
+    for (i = 0; i < x->cchain->n; ++i) {
+        if (!isfinite(v[i])) r->nonfinite++;
+        if (fabs(v[i]) > r->max_abs_qd_cmd) r->max_abs_qd_cmd = fabs(v[i]);
+    }
+    if (!ran) return;
+    r->vel_clamps += (guard_flags & HPFC_GUARD_VEL_CLAMP) != 0;
+    if (out->status == HPFC_OK) observe_modes(x, t, in, out);
+    observe_metrics(x, t, in, out);
+    if (x->log) log_period(x, t, in, out, v);
+    x->periods++;
+    if (x->progress && t >= x->progress_next) {
+        fprintf(stderr, "\r%s: t = %6.1f / %.0f s", x->sc->name, t, x->sc->duration);
+        x->progress_next = t + 1.0;
+    }
+}
+
+/* How the loop's reason reads as the end of a simulated run. */
+static void end_of_run(const hpfc_rt_loop *L, const sim_port *sp, const sim_ctx *x, sim_result *r)
+{
+    const double t = L->stats.t_stop_begin - x->sc->bias_time;
+    switch (L->stats.reason) {
+    case HPFC_RT_DONE:
+        r->end = SIM_END_OK;
+        r->t_end = x->sc->duration;
+        snprintf(r->why, sizeof r->why, "completed");
+        return;
+    case HPFC_RT_CONTROLLER_FAULT:
+        r->end = SIM_END_CONTROLLER;
+        r->ctrl_status = L->stats.ctrl_status;
+        snprintf(r->why, sizeof r->why, "controller at t = %.3f s: %s", t,
+                 hpfc_status_str(L->stats.ctrl_status));
+        break;
+    case HPFC_RT_FORCE_LIMIT:
+        r->end = SIM_END_SAFETY;
+        snprintf(r->why, sizeof r->why, "safety stop at t = %.3f s: Fz %.1f N, Fxy %.1f N", t,
+                 x->last_Fz, x->last_Fxy);
+        break;
+    default:
+        /* the plant failing shows as the port's device error */
+        r->end = sp->failed ? SIM_END_PLANT : SIM_END_SAFETY;
+        snprintf(r->why, sizeof r->why, "%s at t = %.3f s: %s", sp->failed ? "plant" : "loop stop",
+                 t, sp->failed ? sp->plant.err : hpfc_rt_reason_str(L->stats.reason));
+        break;
+    }
+    r->t_end = t > 0.0 ? t : 0.0;
 }
 
 int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char *err,
             size_t errlen)
 {
-    hpfc_chain chain, cchain;
     static hpfc_ctrl ctrl;
-    sim_plant plant;
-    sim_plant_state ps;
-    sim_sensor sensor;
+    static hpfc_rt_loop L;
+    static sim_port sp;
+    hpfc_port port;
+    hpfc_chain chain, cchain;
     hpfc_sensor_mount mount;
-    hpfc_pose tcp0;
+    hpfc_rt_cfg cfg;
+    hpfc_limits lim;
     metrics mt;
-    double qd_cmd[HPFC_MAX_DOF] = {0}, reading[6] = {0};
+    sim_ctx x;
     const hpfc_params *p = &sc->params;
     const char *bad = NULL;
-    int nsub, k, nsteps, i, n, had_contact = 0, prev_contact = 0, retract_sent = 0,
-        approach_sent = 0;
-    double t0 = now_s(), t = 0.0, progress_next = 0.0, t_touch = -1e300, prev_p[3] = {0, 0, 0};
+    double t0 = now_s();
+    uint64_t k, max_cycles;
+    int i, n;
 
     memset(r, 0, sizeof *r);
+    memset(&x, 0, sizeof x);
     r->t_settle = -1.0;
     r->t_first_contact = -1.0;
     r->max_limit_excess = -1e300;
@@ -88,7 +269,7 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
         return -1;
     }
     n = chain.n;
-    if (hpfc_kin_fk(&chain, sc->q0, &tcp0) != HPFC_OK) {
+    if (sim_job_init(&x.job, sc, &ctrl, &chain)) {
         snprintf(err, errlen, "q0 is not a valid configuration");
         return -1;
     }
@@ -102,216 +283,52 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
         snprintf(err, errlen, "controller init failed (parameter %s)", bad ? bad : "?");
         return -1;
     }
-    if (create_plant(sc, &chain, &plant) != 0) {
-        snprintf(err, errlen, "plant: %s", plant.err);
+    if (sim_rt_setup(sc, &chain, SIM_STOP_TIME, &cfg, &lim, err, errlen)) return -1;
+    (void)hpfc_sensor_mount_from_chain(&chain, &mount);
+    vclock = VCLOCK_ORIGIN;
+    if (sim_port_open(&port, &sp, sc, vnow) != HPFC_PORT_OK) {
+        snprintf(err, errlen, "%s", port.err);
         return -1;
     }
-    nsub = (int)(p->Ts / sc->plant_dt + 0.5);
-    nsteps = (int)(sc->duration / p->Ts + 0.5);
-    if (metrics_init(&mt, n, p->Ts, (size_t)nsteps + 1)) {
-        plant.destroy(&plant);
+    if (metrics_init(&mt, n, p->Ts, (size_t)(sc->duration / p->Ts + 0.5) + 2)) {
+        port.ops->close(&port);
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    sim_sensor_init(&sensor, &sc->sensor, sc->seed);
-    (void)hpfc_sensor_mount_from_chain(&chain, &mount);
-
-    /* Software bias at rest, as the RDT "set bias" command: averages out the tool's
-     * weight and the sensor's offset before the controller starts. */
-    {
-        int nb = (int)(sc->bias_time / sc->plant_dt + 0.5), j;
-        double acc[6] = {0};
-        for (j = 0; j < nb; ++j) {
-            if (plant.step(&plant, qd_cmd, sc->plant_dt) || plant.read(&plant, &ps)) break;
-            double c6[6];
-            sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
-            (void)compensated(sc, &chain, ps.q, reading, c6); /* checked again below */
-            for (i = 0; i < 6; ++i) acc[i] += c6[i];
-        }
-        if (nb > 0)
-            for (i = 0; i < 6; ++i) mount.bias[i] = acc[i] / nb;
+    x.sc = sc;
+    x.sp = &sp;
+    x.cchain = &cchain;
+    x.log = log;
+    x.progress = progress;
+    x.r = r;
+    x.mt = &mt;
+    x.t_touch = -1e300;
+    if (hpfc_rt_init(&L, &cfg, &port, &ctrl, &mount, &lim, sim_job_ref, &x.job, err, errlen)) {
+        metrics_free(&mt);
+        port.ops->close(&port);
+        return -1;
     }
-    if (plant.read(&plant, &ps)) {
-        r->end = SIM_END_PLANT;
-        snprintf(r->why, sizeof r->why, "plant: %s", plant.err);
-        goto done;
-    }
-    if (sc->bias_time <= 0.0) sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
+    L.on_cycle = observe;
+    L.on_cycle_user = &x;
     if (log) log_header(log, n);
-
-    for (k = 0; k < nsteps; ++k) {
-        hpfc_input in;
-        hpfc_output out;
-        hpfc_status st;
-        double Fxy, err_xy, w[3];
-        int use_ert, clamped = 0;
-        t = k * p->Ts;
-        memset(&in, 0, sizeof in);
-        for (i = 0; i < n; ++i) {
-            in.q[i] = ps.q[i];
-            in.qd[i] = ps.qd[i];
-        }
-        {
-            double c6[6];
-            st = compensated(sc, &chain, ps.q, reading, c6);
-            if (st == HPFC_OK) st = hpfc_wrench_to_tcp(&mount, c6, in.wrench);
-        }
-        {
-            /* reference.start = contact: the path waits at its start for the touch */
-            double t_ref = t;
-            if (sc->ref_on_contact) t_ref = r->t_first_contact >= 0.0 ? t - r->t_first_contact : 0.0;
-            sim_reference(sc, &tcp0, t_ref, &in.ref);
-        }
-        in.dt = p->Ts;
-        if (sc->retract_at >= 0.0 && t >= sc->retract_at && !retract_sent) {
-            retract_sent = 1;
-            (void)hpfc_mode_request(&ctrl, HPFC_REQ_RETRACT);
-        }
-        if (sc->approach_at >= 0.0 && t >= sc->approach_at && !approach_sent) {
-            approach_sent = 1;
-            (void)hpfc_mode_request(&ctrl, HPFC_REQ_APPROACH);
-        }
-        if (st == HPFC_OK) st = hpfc_step(&ctrl, &in, &out);
-        else memset(&out, 0, sizeof out);
-        if (st == HPFC_OK) {
-            const int touch = (out.events & HPFC_EV_CONTACT) || (k == 0 && out.mode == HPFC_MODE_CONTACT);
-            if (touch) {
-                t_touch = t;
-                if (r->t_first_contact < 0.0) r->t_first_contact = t;
-            }
-            r->ev_contact += (out.events & HPFC_EV_CONTACT) != 0;
-            r->ev_lost += (out.events & HPFC_EV_LOST) != 0;
-            r->ev_no_surface += (out.events & HPFC_EV_NO_SURFACE) != 0;
-            r->ev_retracted += (out.events & HPFC_EV_RETRACTED) != 0;
-            if (t - t_touch <= 3.0 && out.wrench_f[2] > r->max_Fz_touch) r->max_Fz_touch = out.wrench_f[2];
-            if (out.mode == HPFC_MODE_APPROACH && k > 0) {
-                double v = 0.0;
-                for (i = 0; i < 3; ++i) v += (out.tcp.p[i] - prev_p[i]) * out.tcp.R[i][2];
-                v /= p->Ts;
-                if (v > r->max_v_approach) r->max_v_approach = v;
-            }
-            for (i = 0; i < 3; ++i) prev_p[i] = out.tcp.p[i];
-            for (i = 0; i < n; ++i) {
-                double ex = fmax(in.q[i] - cchain.joint[i].upper, cchain.joint[i].lower - in.q[i]);
-                if (fabs(out.qdd_c[i]) > r->max_abs_qdd) r->max_abs_qdd = fabs(out.qdd_c[i]);
-                if (ex > r->max_limit_excess) r->max_limit_excess = ex;
-            }
-            r->jl_periods += out.jl_rows > 0;
-            r->scaled_periods += (out.limit_flags & (HPFC_LIM_SCALED_2 | HPFC_LIM_SCALED_3)) != 0;
-            r->final_mode = out.mode;
-        }
-        for (i = 0; i < n; ++i)
-            if (!isfinite(out.qdd_c[i])) r->nonfinite++;
-        if (st != HPFC_OK) {
-            r->end = SIM_END_CONTROLLER;
-            r->ctrl_status = st;
-            snprintf(r->why, sizeof r->why, "controller at t = %.3f s: %s", t, hpfc_status_str(st));
-        }
-        /* The port's integration: velocity command, kept within the joints' limits. */
-        for (i = 0; i < n && st == HPFC_OK; ++i) {
-            double vmax = chain.joint[i].vel_max;
-            qd_cmd[i] += out.qdd_c[i] * p->Ts;
-            if (qd_cmd[i] > vmax) { qd_cmd[i] = vmax; clamped = 1; }
-            if (qd_cmd[i] < -vmax) { qd_cmd[i] = -vmax; clamped = 1; }
-            if (fabs(qd_cmd[i]) > r->max_abs_qd_cmd) r->max_abs_qd_cmd = fabs(qd_cmd[i]);
-        }
-        r->vel_clamps += clamped;
-
-        Fxy = sqrt(in.wrench[0] * in.wrench[0] + in.wrench[1] * in.wrench[1]);
-        err_xy = hypot(in.ref.pose.p[0] - out.tcp.p[0], in.ref.pose.p[1] - out.tcp.p[1]);
-        use_ert = 1;
-        for (i = 0; i < sc->n_obst_area; ++i) {
-            const double *a = sc->obst_area[i];
-            if (in.ref.pose.p[0] >= a[0] && in.ref.pose.p[0] <= a[2] && in.ref.pose.p[1] >= a[1] &&
-                in.ref.pose.p[1] <= a[3])
-                use_ert = 0;
-        }
-        if (use_ert && t >= 2.0 && 1e3 * err_xy > r->max_err_after_mm) r->max_err_after_mm = 1e3 * err_xy;
-        /* The paper's metrics describe force regulation: periods in free air, approaching
-         * or retracting (the mode machine's, docs/contact.md) are left out. */
-        if (st == HPFC_OK && out.mode == HPFC_MODE_CONTACT) {
-            double phi[METRICS_PHI] = {out.phi_eq[0], out.phi_eq[1], out.phi_eq[2], out.phi_in};
-            double Fz = out.wrench_f[2];
-            if (metrics_push(&mt, out.qdd_c, phi, out.in_active, Fxy, out.sigma_in,
-                             out.sigma_eq[0], out.sigma_eq[1], out.sigma_eq[2], err_xy, use_ert)) {
-                snprintf(err, errlen, "out of memory");
-                plant.destroy(&plant);
-                metrics_free(&mt);
-                return -1;
-            }
-            if (r->t_settle < 0.0 && fabs(Fz - p->Fz_ref) < 1.5) r->t_settle = t;
-            if (r->t_settle >= 0.0 && t >= r->t_settle + 1.0 && fabs(Fz - p->Fz_ref) > r->max_dFz_after)
-                r->max_dFz_after = fabs(Fz - p->Fz_ref);
-            if (t >= 1.0) {
-                double a = fmax(fabs(out.sigma_eq[1]), fabs(out.sigma_eq[2]));
-                if (a > r->max_abs_Tab_after) r->max_abs_Tab_after = a;
-            }
-        }
-        {
-            /* lateral force of the tool on everything it touches, from the plant */
-            double fx = ps.contact_F[0] + ps.obstacle_F[0], fy = ps.contact_F[1] + ps.obstacle_F[1];
-            double tf = hypot(fx, fy);
-            if (tf > r->max_F_xy_true) r->max_F_xy_true = tf;
-        }
-        if (ps.target_contact) had_contact = 1;
-        /* a lift-off the controller was asked for is not a loss */
-        if (had_contact && prev_contact && !ps.target_contact && out.mode != HPFC_MODE_RETRACT &&
-            out.mode != HPFC_MODE_FREE)
-            r->contact_losses++;
-        prev_contact = ps.target_contact;
-
-        if (log) {
-            fprintf(log, "%.6f", t);
-            for (i = 0; i < n; ++i) fprintf(log, ",%.12g", in.q[i]);
-            for (i = 0; i < n; ++i) fprintf(log, ",%.12g", in.qd[i]);
-            put6(log, in.wrench);
-            hpfc_rot_log((const double(*)[3])in.ref.pose.R, w);
-            fprintf(log, ",%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", in.ref.pose.p[0], in.ref.pose.p[1],
-                    in.ref.pose.p[2], w[0], w[1], w[2]);
-            put6(log, in.ref.twist);
-            put6(log, in.ref.accel);
-            for (i = 0; i < n; ++i) fprintf(log, ",%.9g", out.qdd_c[i]);
-            for (i = 0; i < n; ++i) fprintf(log, ",%.9g", qd_cmd[i]);
-            put6(log, reading);
-            put6(log, out.wrench_f);
-            fprintf(log, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d", out.sigma_eq[0],
-                    out.sigma_eq[1], out.sigma_eq[2], out.phi_eq[0], out.phi_eq[1], out.phi_eq[2],
-                    out.sigma_in, out.phi_in, out.in_active);
-            hpfc_rot_log((const double(*)[3])out.tcp.R, w);
-            fprintf(log, ",%.12g,%.12g,%.12g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%d", out.tcp.p[0],
-                    out.tcp.p[1], out.tcp.p[2], w[0], w[1], w[2], ps.contact_F[0],
-                    ps.contact_F[1], ps.contact_F[2], ps.target_contact, ps.obstacle_contact, (int)st);
-            fprintf(log, ",%d,%u,%u,%u\n", (int)out.mode, out.events, out.limit_flags, out.jl_mask);
-        }
-        if (st != HPFC_OK) break;
-        if (fabs(in.wrench[2]) > sc->Fz_stop || Fxy > sc->Fxy_stop) {
-            r->end = SIM_END_SAFETY;
-            snprintf(r->why, sizeof r->why, "safety stop at t = %.3f s: Fz %.1f N, Fxy %.1f N", t,
-                     in.wrench[2], Fxy);
-            break;
-        }
-        for (i = 0; i < nsub; ++i) {
-            if (plant.step(&plant, qd_cmd, sc->plant_dt) || plant.read(&plant, &ps)) {
-                r->end = SIM_END_PLANT;
-                snprintf(r->why, sizeof r->why, "plant at t = %.3f s: %s", t, plant.err);
-                break;
-            }
-            sim_sensor_sample(&sensor, ps.wrench_s, sc->plant_dt, reading);
-        }
-        if (r->end == SIM_END_PLANT) break;
-        if (progress && t >= progress_next) {
-            fprintf(stderr, "\r%s: t = %6.1f / %.0f s", sc->name, t, sc->duration);
-            progress_next = t + 1.0;
-        }
+    /* the run, its stop ramp, and a bound that no loop reason can outlast */
+    max_cycles = cfg.duration_ns / cfg.period_ns + (uint64_t)(10.0 / p->Ts) + 10u;
+    for (k = 0; k < max_cycles; ++k) {
+        if (hpfc_rt_cycle(&L, vclock, vclock) != HPFC_RT_RUNNING) break;
+        vclock += cfg.period_ns;
     }
     if (progress) fprintf(stderr, "\n");
-    r->t_end = (k < nsteps ? k : nsteps) * p->Ts;
-done:
+    end_of_run(&L, &sp, &x, r);
+    if (x.oom) {
+        snprintf(err, errlen, "out of memory");
+        metrics_free(&mt);
+        port.ops->close(&port);
+        return -1;
+    }
     metrics_finish(&mt, &r->m);
     metrics_free(&mt);
-    plant.destroy(&plant);
+    port.ops->close(&port);
     r->wall_seconds = now_s() - t0;
-    if (r->end == SIM_END_OK) snprintf(r->why, sizeof r->why, "completed");
     return 0;
 }
 

@@ -134,8 +134,12 @@ static void test_e3_ode(void **st) { (void)st; e3_tilt(SIM_PLANT_ODE); }
 static void test_e3_cvode(void **st) { (void)st; e3_tilt(SIM_PLANT_CVODE); }
 
 /* A 1 kg tool through E3's tilts: with the payload model compensated the run is as good
- * as with the light tool (normal-force error within 10% of it, the E3 force band holds);
- * without, the weight's changing projection shows up as force error. */
+ * as with the light tool (normal-force and tilt-torque errors within 10% of it, the E3
+ * force band holds); without, the weight's changing projection shows up. E3 tilts the
+ * part by up to about 0.16 rad, so the weight's share along the tool axis changes by
+ * m g (1 - cos 0.16) = 0.12 N only, but across it by m g sin 0.16 = 1.6 N, which on the
+ * 5 mm lever of the centre of mass is a tilt moment of 8 N mm: the torque error is where
+ * it shows (measured: E_eq_ab 10.1 N mm raw, 7.2 compensated and light). */
 static void heavy_tool(sim_plant_kind plant)
 {
     sim_result light, raw, comp;
@@ -150,13 +154,15 @@ static void heavy_tool(sim_plant_kind plant)
     assert_int_equal(sim_scenario_set(&sc, "payload.compensate=1", err, sizeof err), 0);
     run(&comp, NULL);
     print_message("%s e3 1 kg tool: E_eq_z %.3f N compensated, %.3f N raw, %.3f N light tool; "
-                  "max|dFz| %.2f / %.2f / %.2f N\n",
-                  pname(plant), comp.m.E_eq_z, raw.m.E_eq_z, light.m.E_eq_z, comp.max_dFz_after,
-                  raw.max_dFz_after, light.max_dFz_after);
+                  "E_eq_ab %.2f / %.2f / %.2f N mm; max|dFz| %.2f / %.2f / %.2f N\n",
+                  pname(plant), comp.m.E_eq_z, raw.m.E_eq_z, light.m.E_eq_z, comp.m.E_eq_ab,
+                  raw.m.E_eq_ab, light.m.E_eq_ab, comp.max_dFz_after, raw.max_dFz_after,
+                  light.max_dFz_after);
     assert_int_equal((int)comp.end, (int)SIM_END_OK);
     assert_true(comp.m.E_eq_z <= 1.1 * light.m.E_eq_z);
+    assert_true(comp.m.E_eq_ab <= 1.1 * light.m.E_eq_ab);
     assert_true(comp.max_dFz_after <= FZ_BAND_E3);
-    assert_true(raw.max_dFz_after > 2.0 * comp.max_dFz_after); /* the test can see it */
+    assert_true(raw.m.E_eq_ab > 1.25 * comp.m.E_eq_ab); /* the test can see it */
 }
 
 static void test_heavy_tool_ode(void **st) { (void)st; heavy_tool(SIM_PLANT_ODE); }

@@ -1,0 +1,32 @@
+/* The loop's configuration from a scenario (rt_setup.h). */
+#include "rt_setup.h"
+
+#include <math.h>
+#include <stdio.h>
+
+int sim_rt_setup(const sim_scenario *sc, const hpfc_chain *chain, double stop_time_s,
+                 hpfc_rt_cfg *cfg, hpfc_limits *lim, char *err, size_t errlen)
+{
+    const hpfc_params *p = &sc->params;
+    int i;
+    if (!(p->Ts > 0.0) || !(sc->duration >= 0.0) || !(sc->bias_time >= 0.0) ||
+        !(stop_time_s > 0.0)) {
+        (void)snprintf(err, errlen, "loop: Ts, duration, bias time and stop time must be > 0");
+        return -1;
+    }
+    hpfc_rt_cfg_default(cfg, (uint64_t)(p->Ts * 1e9 + 0.5));
+    /* the scenario's duration is the control time, after the bias window */
+    cfg->duration_ns = (uint64_t)((sc->bias_time + sc->duration) * 1e9 + 0.5);
+    cfg->bias_time_s = sc->bias_time;
+    cfg->Fz_stop = sc->Fz_stop;
+    cfg->Fxy_stop = sc->Fxy_stop;
+    for (i = 0; i < 6; ++i) cfg->sensor_range[i] = sc->sensor.range[i];
+    cfg->payload = sc->payload_comp ? &sc->payload : NULL;
+    lim->n = chain->n;
+    for (i = 0; i < chain->n; ++i) {
+        lim->v_max[i] = chain->joint[i].vel_max;
+        lim->a_max[i] = chain->joint[i].acc_max > 0.0 ? chain->joint[i].acc_max : p->qdd_max;
+    }
+    lim->stop_time_s = stop_time_s;
+    return 0;
+}
