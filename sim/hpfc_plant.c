@@ -222,6 +222,7 @@ static uint64_t now_ns(void)
 int main(int argc, char **argv)
 {
     static sim_scenario sc;
+    static sim_scene scene;
     static const char *const switches[] = {"--quiet", "--sensor-silent", NULL};
     session_said said = {0, 0, 0, 0, 0};
     sim_plant plant;
@@ -253,8 +254,11 @@ int main(int argc, char **argv)
     }
     if (hpfc_robot_sawyer(&chain) != HPFC_OK) return 3;
     memset(&plant, 0, sizeof plant);
-    if ((sc.plant == SIM_PLANT_CVODE ? sim_plant_cvode_create(&plant, &sc.scene, &chain, sc.q0)
-                                     : sim_plant_ode_create(&plant, &sc.scene, &chain, sc.q0))) {
+    /* the scene's times count from the controller's first period, hpfc-run's bias window
+     * after the plant's start (docs/scenarios.md: a scenario's clock) */
+    sim_scenario_plant_scene(&sc, &scene);
+    if ((sc.plant == SIM_PLANT_CVODE ? sim_plant_cvode_create(&plant, &scene, &chain, sc.q0)
+                                     : sim_plant_ode_create(&plant, &scene, &chain, sc.q0))) {
         fprintf(stderr, "hpfc-plant: plant: %s\n", plant.err);
         return 3;
     }

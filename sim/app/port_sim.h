@@ -12,6 +12,7 @@
 
 typedef struct {
     sim_plant plant;
+    sim_scene scene;               /**< the scenario's scene on the plant's clock */
     sim_sensor sensor;
     sim_plant_state ps;
     double plant_dt, t_plant;

@@ -645,3 +645,25 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
     }
     return 0;
 }
+
+/* A time of the scenario's clock on the plant's (the infinities of "always" stay). */
+static double plant_time(double t, double offset)
+{
+    return fabs(t) >= 1e299 ? t : t + offset;
+}
+
+static void shift_body(sim_body *b, double offset)
+{
+    int k;
+    b->t_on = plant_time(b->t_on, offset);
+    b->t_off = plant_time(b->t_off, offset);
+    for (k = 0; k < b->motion.nkeys; ++k) b->motion.key[k].t += offset;
+}
+
+void sim_scenario_plant_scene(const sim_scenario *s, sim_scene *out)
+{
+    int i;
+    *out = s->scene;
+    shift_body(&out->target, s->bias_time);
+    for (i = 0; i < out->nobst; ++i) shift_body(&out->obst[i], s->bias_time);
+}

@@ -76,4 +76,10 @@ int sim_scenario_set(sim_scenario *s, const char *assignment, char *err, size_t 
 /** Final checks (controller params valid, positive times, plant_dt divides Ts). */
 int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen);
 
+/** The scene on the plant's clock. A scenario's times (keyframes, t_on / t_off, [mode],
+ *  the reference, the log's t) count from the first control period, the end of the bias
+ *  window; the plant's clock starts at the window's start. out is s->scene with every
+ *  time moved by bias_time. */
+void sim_scenario_plant_scene(const sim_scenario *s, sim_scene *out);
+
 #endif

@@ -29,7 +29,11 @@
  *   paper: 1.2-1.5 mm on the real robot) [1.76 mm], and the tool returns to the path
  *   after each obstacle: the largest error outside the area after the 2 s start
  *   transient stays below ERR_AFTER_MAX = 5 mm [3.81 mm]; in E2, whose corner and
- *   appearing obstacle hold the tool off the path longer, ERR_AFTER_MAX_E2 = 8 mm [6.65].
+ *   appearing obstacle hold the tool off the path longer, ERR_AFTER_MAX_E2 = 9 mm [8.33
+ *   mm on CVODE, 5.77 on ODE: the largest is the first sample out of the obstacle area
+ *   at 229.4 s, 0.6 mm past its edge, the tool still returning from the corner; it was
+ *   6.65 mm before hpfc-sim ran the robot's loop and a scenario's times one clock, which
+ *   changes when that lap's return ends (docs/sim-loop.md)].
  * tilt (e3): |Ta|, |Tb| from 1 s on stay below TAB_MAX = 100 N mm through the fast
  *   tilts: the target turns at up to 0.12 rad/s against the tilt authority of
  *   0.43 rad/s^2 and a rotational stiffness of 1.2 N m/rad [59 N mm]. */
@@ -38,7 +42,7 @@
 #define FXY_BAND 2.0
 #define ERT_MAX 2.5
 #define ERR_AFTER_MAX 5.0
-#define ERR_AFTER_MAX_E2 8.0
+#define ERR_AFTER_MAX_E2 9.0
 #define TAB_MAX 100.0
 
 static sim_scenario sc;
