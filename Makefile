@@ -1,4 +1,5 @@
-# hpfc: plain make. Honours CC, CFLAGS, CROSS_COMPILE, PREFIX, DESTDIR.
+# hpfc: plain make. Honours CC, CFLAGS, CROSS_COMPILE, and for make install PREFIX,
+# DESTDIR, BINDIR, LIBDIR, INCLUDEDIR, PKGCONFIGDIR, INSTALL_SIM.
 # `make help` lists the targets. Local overrides go in config.mak (not committed).
 -include config.mak
 
@@ -11,6 +12,16 @@ AR       := $(CROSS_COMPILE)ar
 NM       := $(CROSS_COMPILE)nm
 PREFIX   ?= /usr/local
 DESTDIR  ?=
+# The GNU installation directories, each settable alone (LIBDIR=/usr/lib/x86_64-linux-gnu).
+# DESTDIR stages the tree (a package build) and never enters an installed file.
+EXEC_PREFIX  ?= $(PREFIX)
+BINDIR       ?= $(EXEC_PREFIX)/bin
+LIBDIR       ?= $(EXEC_PREFIX)/lib
+INCLUDEDIR   ?= $(PREFIX)/include
+PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
+INSTALL      ?= install
+INSTALL_PROGRAM ?= $(INSTALL) -m 755
+INSTALL_DATA    ?= $(INSTALL) -m 644
 BUILD    ?= build
 CFLAGS   ?= -O2 -g
 
@@ -91,9 +102,11 @@ help:
 	@echo "  cross-test  core tests for aarch64 under qemu (CROSS_COMPILE=aarch64-linux-gnu-)"
 	@echo "  cortex-m7   freestanding core for a Cortex-M7 with FPU, size report"
 	@echo "  port-lib $(BUILD)/libhpfc_port.a (sockets, CAN, the real-time loop)"
-	@echo "  install  headers and library into \$$(DESTDIR)\$$(PREFIX)"
+	@echo "  install  both libraries, their headers, hpfc.pc and hpfc-port.pc, the programs"
+	@echo "           into \$$(DESTDIR)\$$(PREFIX) (INSTALL_SIM=auto|yes|no: the simulator's programs)"
 	@echo "  clean    remove $(BUILD)/"
-	@echo "variables: CC CFLAGS CROSS_COMPILE PREFIX DESTDIR BUILD"
+	@echo "variables: CC CFLAGS CROSS_COMPILE BUILD; install: PREFIX DESTDIR BINDIR LIBDIR"
+	@echo "           INCLUDEDIR PKGCONFIGDIR INSTALL_SIM"
 
 $(BUILD)/obj/src/%.o: src/%.c $(wildcard include/hpfc/*.h src/*.h)
 	@mkdir -p $(dir $@)
@@ -211,10 +224,64 @@ toy-demo: deps
 deps-sim:
 	@sh tools/deps.sh sim
 
-install: $(LIB)
-	install -d $(DESTDIR)$(PREFIX)/include/hpfc $(DESTDIR)$(PREFIX)/lib
-	install -m 644 include/hpfc/*.h $(DESTDIR)$(PREFIX)/include/hpfc/
-	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/
+# ------------------------------------------------------------------ install
+# Installed: libhpfc.a and libhpfc_port.a into LIBDIR; the core's headers into
+# INCLUDEDIR/hpfc/ and the port layer's into INCLUDEDIR/hpfc/port/, included as
+# <hpfc/port/rtloop.h> (their own "port.h" includes are found beside them, "hpfc/..."
+# through the -I of hpfc.pc); hpfc.pc and hpfc-port.pc into PKGCONFIGDIR; the programs
+# into BINDIR. tests/tools/test_install.sh builds the README's example from such a tree.
+#
+# The port headers a user of libhpfc_port.a needs are all of them but prng.h: inline
+# helpers of the fault port and the simulated sensors, no part of the library's API.
+PORT_HDR_PRIVATE := port/prng.h
+PORT_HDR := $(filter-out $(PORT_HDR_PRIVATE),$(wildcard port/*.h))
+#
+# The programs: hpfc-replay and hpfc-toy-demo (the ten variants on the toy plant: what
+# shows the controller at work where the simulators are not installed) need the library
+# only. hpfc-sim, hpfc-plant, hpfc-run, hpfc-ident and hpfc-tune link ODE and SUNDIALS
+# (hpfc-run for its sim port): INSTALL_SIM=auto (default) installs them when a program
+# using those packages compiles and links here (tools/deps.sh sim installs them),
+# else says that it leaves them out; yes builds and installs them or fails; no never.
+INSTALL_SIM ?= auto
+TOOLS_SIM   := $(filter-out $(TOOLS_CORE),$(TOOLS))
+# Probed only when installing: no compiler run for any other target. (\043 is printf's
+# "#": make before 4.3 reads a "#" inside $(shell) as a comment, 4.3 keeps a "\#".)
+ifneq ($(filter install,$(MAKECMDGOALS)),)
+ifeq ($(INSTALL_SIM),auto)
+INSTALL_SIM_PROBE := $(shell printf '\043include <ode/ode.h>\n\043include <cvode/cvode.h>\n\043include <ccd/ccd.h>\nint main(void) { return 0; }\n' | \
+                       $(CC) -x c - $(SIM_LIBS) -o /dev/null 2>/dev/null && echo yes)
+INSTALL_SIM_ON := $(if $(INSTALL_SIM_PROBE),yes)
+else ifeq ($(INSTALL_SIM),yes)
+INSTALL_SIM_ON := yes
+else ifneq ($(INSTALL_SIM),no)
+$(error INSTALL_SIM=$(INSTALL_SIM): auto, yes or no)
+endif
+endif
+INSTALL_PROGS := $(TOOLS_CORE) $(if $(INSTALL_SIM_ON),$(TOOLS_SIM))
+#
+# The .pc files are written at every install, for the PREFIX and directories of that
+# install (never DESTDIR); a directory below PREFIX is written as ${prefix}/..., so that
+# pkg-config --define-prefix can relocate the tree. The version is hpfc.h's.
+HPFC_VERSION = $(shell sed -n 's/^.define HPFC_VERSION_[A-Z]* \([0-9]*\).*/\1/p' include/hpfc/hpfc.h | \
+                 paste -sd. -)
+pc_dir = $(patsubst $(PREFIX)/%,$${prefix}/%,$(1))
+pc_gen = sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(call pc_dir,$(LIBDIR))|' \
+           -e 's|@INCLUDEDIR@|$(call pc_dir,$(INCLUDEDIR))|' -e 's|@VERSION@|$(HPFC_VERSION)|' \
+           $(1) > $(2)
+
+install: $(LIB) $(PORT_LIB) $(INSTALL_PROGS)
+	$(INSTALL) -d "$(DESTDIR)$(INCLUDEDIR)/hpfc/port" "$(DESTDIR)$(LIBDIR)" \
+	  "$(DESTDIR)$(PKGCONFIGDIR)" "$(DESTDIR)$(BINDIR)"
+	$(INSTALL_DATA) $(wildcard include/hpfc/*.h) "$(DESTDIR)$(INCLUDEDIR)/hpfc/"
+	$(INSTALL_DATA) $(PORT_HDR) "$(DESTDIR)$(INCLUDEDIR)/hpfc/port/"
+	$(INSTALL_DATA) $(LIB) $(PORT_LIB) "$(DESTDIR)$(LIBDIR)/"
+	@mkdir -p $(BUILD)/pkgconfig
+	$(call pc_gen,mk/hpfc.pc.in,$(BUILD)/pkgconfig/hpfc.pc)
+	$(call pc_gen,mk/hpfc-port.pc.in,$(BUILD)/pkgconfig/hpfc-port.pc)
+	$(INSTALL_DATA) $(BUILD)/pkgconfig/hpfc.pc $(BUILD)/pkgconfig/hpfc-port.pc "$(DESTDIR)$(PKGCONFIGDIR)/"
+	$(INSTALL_PROGRAM) $(INSTALL_PROGS) "$(DESTDIR)$(BINDIR)/"
+	@$(if $(INSTALL_SIM_ON),:,echo "install: $(notdir $(TOOLS_SIM)) left out (INSTALL_SIM=$(INSTALL_SIM)$(if \
+	  $(filter auto,$(INSTALL_SIM)),: no simulator packages; make deps-sim)); INSTALL_SIM=yes installs them" >&2)
 
 clean:
 	rm -rf $(BUILD)
