@@ -6,8 +6,9 @@ what=${1:-build}
 pkgs_build="gcc make libc6-dev"
 # The simulated plants and the demo's plots.
 pkgs_sim="$pkgs_build libode-dev libsundials-dev libccd-dev gnuplot-nox"
-# iproute2: the vcan test creates vcan0 where the kernel has CAN; parallel, python3: tools/sweep
-pkgs_test="$pkgs_sim libcmocka-dev liblapack-dev libblas-dev iproute2 parallel python3"
+# iproute2: the vcan test creates vcan0 where the kernel has CAN; parallel, python3: tools/sweep;
+# pkgconf (pkg-config): tests/tools/test_install.sh builds against an installed tree with it
+pkgs_test="$pkgs_sim libcmocka-dev liblapack-dev libblas-dev iproute2 parallel python3 pkgconf"
 # make check: the tests again under ASan/UBSan (gcc's own runtimes) and valgrind memcheck
 pkgs_check="$pkgs_test valgrind"
 # make fuzz: clang with libFuzzer (libclang-rt-dev: the fuzzer and sanitizer runtimes)
