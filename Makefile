@@ -31,6 +31,12 @@ CPPFLAGS_CORE := -Iinclude
 CORE_CFLAGS   := $(WARN) $(CFLAGS) -fstack-usage -fcallgraph-info=su
 # Test and tool code: same warnings, POSIX for the host programs.
 HOST_CFLAGS   := $(WARN) $(CFLAGS) -D_POSIX_C_SOURCE=200809L
+# Header dependencies: every compile writes the headers it read (system headers aside)
+# into a .d file beside its output: x.o -> x.d, and for a program compiled and linked in
+# one command from one source, prog -> prog.d. -MP adds an empty rule per header, so a
+# header that is removed does not stop the build. The .d files are read at the end of
+# this file and of each mk/*.mk; on a first build there are none and nothing needs them.
+DEPFLAGS := -MMD -MP
 
 SRC  := $(wildcard src/*.c)
 OBJ  := $(patsubst src/%.c,$(BUILD)/obj/src/%.o,$(SRC))
@@ -69,6 +75,7 @@ PORTT_BIN := $(patsubst tests/port/%.c,$(BUILD)/tests/port_%,$(PORTT_SRC))
 # parameter-file and CSV readers, and the JSON writer and output check (output.h).
 PFILE_OBJ := $(BUILD)/obj/tools/replay/params_file.o $(BUILD)/obj/tools/replay/csv.o \
              $(BUILD)/obj/tools/replay/output.o
+REPLAY_OBJ := $(patsubst tools/replay/%.c,$(BUILD)/obj/tools/replay/%.o,$(wildcard tools/replay/*.c))
 SIMA_EXTRA := $(PFILE_OBJ)
 
 # Host tools that need only the library; hpfc-sim also needs the simulator packages.
@@ -108,37 +115,37 @@ help:
 	@echo "variables: CC CFLAGS CROSS_COMPILE BUILD; install: PREFIX DESTDIR BINDIR LIBDIR"
 	@echo "           INCLUDEDIR PKGCONFIGDIR INSTALL_SIM"
 
-$(BUILD)/obj/src/%.o: src/%.c $(wildcard include/hpfc/*.h src/*.h)
+$(BUILD)/obj/src/%.o: src/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) $(CORE_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) $(CORE_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 $(LIB): $(OBJ)
 	@rm -f $@
 	$(AR) rcs $@ $^
 
-$(BUILD)/obj/tests/support/%.o: tests/support/%.c $(wildcard include/hpfc/*.h tests/support/*.h)
+$(BUILD)/obj/tests/support/%.o: tests/support/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itests/support $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Itests/support $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/obj/sim/common/%.o: sim/common/%.c $(wildcard include/hpfc/*.h sim/common/*.h port/prng.h)
+$(BUILD)/obj/sim/common/%.o: sim/common/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/obj/sim/plants/%.o: sim/plants/%.c $(wildcard include/hpfc/*.h sim/common/*.h sim/plants/*.h)
+$(BUILD)/obj/sim/plants/%.o: sim/plants/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/plants $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/plants $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/obj/sim/app/%.o: sim/app/%.c $(wildcard include/hpfc/*.h sim/common/*.h sim/app/*.h tools/replay/*.h)
+$(BUILD)/obj/sim/app/%.o: sim/app/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(PORT_LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ) $(wildcard tests/support/*.h sim/common/*.h sim/app/*.h)
+$(BUILD)/tests/sim_%: tests/sim/%.c $(LIB) $(PORT_LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common -Isim/plants -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(SIMA_EXTRA) $(PORT_LIB) $(LIB) $(SIM_LIBS) $(TEST_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common -Isim/plants -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $(DEPFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(SIMA_EXTRA) $(PORT_LIB) $(LIB) $(SIM_LIBS) $(TEST_LIBS) -o $@
 
-$(BUILD)/obj/port/%.o: port/%.c $(wildcard include/hpfc/*.h port/*.h)
+$(BUILD)/obj/port/%.o: port/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Iport $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 $(PORT_LIB): $(PORT_OBJ)
 	@rm -f $@
@@ -146,40 +153,42 @@ $(PORT_LIB): $(PORT_OBJ)
 
 port-lib: $(PORT_LIB)
 
-$(BUILD)/tests/port_%: tests/port/%.c $(PORT_LIB) $(LIB) $(TSUP_OBJ) $(wildcard tests/support/*.h port/*.h)
+$(BUILD)/tests/port_%: tests/port/%.c $(PORT_LIB) $(LIB) $(TSUP_OBJ)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Iport -Itests/support $(HOST_CFLAGS) $< $(TSUP_OBJ) $(PORT_LIB) $(LIB) $(TEST_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Iport -Itests/support $(HOST_CFLAGS) $(DEPFLAGS) $< $(TSUP_OBJ) $(PORT_LIB) $(LIB) $(TEST_LIBS) -o $@
 
-$(BUILD)/tests/hpj-peer: tests/tools/hpj_peer.c $(PORT_LIB) $(wildcard port/*.h)
+$(BUILD)/tests/hpj-peer: tests/tools/hpj_peer.c $(PORT_LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Iport $(HOST_CFLAGS) $< $(PORT_LIB) -lm -o $@
+	$(CC) $(CPPFLAGS_CORE) -Iport $(HOST_CFLAGS) $(DEPFLAGS) $< $(PORT_LIB) -lm -o $@
 
 $(BUILD)/tests/test_pinv: LDLIBS_EXTRA := $(LAPACK_LIBS)
 # The replay tool's parsers are host code outside the library; $(LIB) again after them.
-$(BUILD)/tests/test_replay_io: LDLIBS_EXTRA := tools/replay/csv.c tools/replay/params_file.c \
-                                tools/replay/output.c $(LIB) -lm
+# Linked as objects: a compile of several sources in one command would leave a .d file
+# of the last one only.
+$(BUILD)/tests/test_replay_io: LDLIBS_EXTRA := $(PFILE_OBJ) $(LIB) -lm
 $(BUILD)/tests/test_replay_io: CPPFLAGS_CORE += -Itools/replay
-$(BUILD)/tests/test_replay_io: $(wildcard tools/replay/*.c tools/replay/*.h)
-$(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(wildcard tests/support/*.h sim/common/*.h)
+$(BUILD)/tests/test_replay_io: $(PFILE_OBJ)
+$(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common $(HOST_CFLAGS) $(DEPFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
 
-$(BUILD)/hpfc-replay: tools/replay/replay.c $(wildcard tools/replay/*.c tools/replay/*.h) $(LIB)
+# From objects, like test_replay_io, so that each source has its .d file.
+$(BUILD)/hpfc-replay: $(REPLAY_OBJ) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itools/replay $(HOST_CFLAGS) $(filter %.c,$^) $(LIB) -lm -o $@
+	$(CC) $(HOST_CFLAGS) $(REPLAY_OBJ) $(LIB) -lm -o $@
 
-$(BUILD)/obj/tools/replay/%.o: tools/replay/%.c $(wildcard include/hpfc/*.h tools/replay/*.h)
+$(BUILD)/obj/tools/replay/%.o: tools/replay/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itools/replay $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Itools/replay $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 # Programs of sim/: hpfc-sim (the sim loop), later hpfc-plant and hpfc-run.
 $(BUILD)/hpfc-%: sim/hpfc_%.c $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(PORT_LIB) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $< $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(PORT_LIB) $(LIB) $(SIM_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Isim/app -Itools/replay -Iport $(HOST_CFLAGS) $(DEPFLAGS) $< $(SIMA_OBJ) $(SIMP_OBJ) $(SIMC_OBJ) $(PFILE_OBJ) $(PORT_LIB) $(LIB) $(SIM_LIBS) -o $@
 
 $(BUILD)/hpfc-toy-demo: sim/toy_demo.c $(SIMC_OBJ) $(BUILD)/obj/tools/replay/output.o $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Itools/replay $(HOST_CFLAGS) $< $(SIMC_OBJ) \
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Itools/replay $(HOST_CFLAGS) $(DEPFLAGS) $< $(SIMC_OBJ) \
 	  $(BUILD)/obj/tools/replay/output.o $(LIB) -lm -o $@
 
 tools: $(TOOLS)
@@ -285,6 +294,11 @@ install: $(LIB) $(PORT_LIB) $(INSTALL_PROGS)
 
 clean:
 	rm -rf $(BUILD)
+
+# The header dependencies of the objects and programs above (DEPFLAGS).
+-include $(wildcard $(patsubst %.o,%.d,$(OBJ) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) \
+                      $(PORT_OBJ) $(REPLAY_OBJ)) \
+           $(addsuffix .d,$(TEST_BIN) $(SIMT_BIN) $(PORTT_BIN) $(TOOLS) $(TEST_HELPERS)))
 
 # Timing and WCET, the Eigen comparison, cross builds (issue 4): docs/timing.md.
 -include mk/wcet.mk mk/bench.mk mk/cross.mk

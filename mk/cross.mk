@@ -17,7 +17,7 @@ $(HPFC_TC_STAMP): hpfc-toolchain-force
 	@echo '$(HPFC_TOOLCHAIN)' | cmp -s - $@ 2>/dev/null || \
 	  { echo '$(HPFC_TOOLCHAIN)' > $@.$$$$ && mv -f $@.$$$$ $@; }
 
-$(OBJ) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PFILE_OBJ) $(PORT_OBJ) \
+$(OBJ) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(REPLAY_OBJ) $(PORT_OBJ) \
   $(WCET_HOST_OBJ) $(WCET_CG_OBJ): $(HPFC_TC_STAMP)
 
 # ------------------------------------------------------------------ aarch64 + qemu
