@@ -21,10 +21,11 @@ BENCH_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=posix_memali
 .SECONDARY: $(BENCH_OBJ)
 
 # Eigen's fixed-size JacobiSVD instances take minutes to compile: one object per
-# implementation, so that make -j builds them in parallel.
-$(BENCH_DIR)/%.o: bench/%.cpp bench/conv.hpp bench/impl.hpp tools/wcet/states.h $(wildcard include/hpfc/*.h)
+# implementation, so that make -j builds them in parallel, and each rebuilt only when a
+# header it reads changes (DEPFLAGS; Eigen's, under -isystem, are not listed).
+$(BENCH_DIR)/%.o: bench/%.cpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(BENCH_CXXFLAGS) $(BENCH_WARN) -isystem $(EIGEN_INC) $(CPPFLAGS_CORE) -Itools/wcet -c $< -o $@
+	$(CXX) $(BENCH_CXXFLAGS) $(BENCH_WARN) -isystem $(EIGEN_INC) $(CPPFLAGS_CORE) -Itools/wcet $(DEPFLAGS) -c $< -o $@
 
 $(BENCH_BIN): $(BENCH_OBJ) $(WCET_DIR)/obj/states.o $(WCET_DIR)/obj/toy_plant.o $(LIB)
 	$(CXX) $(BENCH_CXXFLAGS) $(BENCH_OBJ) $(WCET_DIR)/obj/states.o $(WCET_DIR)/obj/toy_plant.o \
@@ -37,3 +38,5 @@ bench:
 bench-run: $(BENCH_BIN) $(WCET_STATES)
 	@CC="$(CC)" CXX="$(CXX)" sh bench/run_bench.sh run $(BENCH_BIN) $(WCET_STATES) $(BENCH_CALLS) \
 	  $(BENCH_MIN_RATIO_DYN) $(BENCH_MIN_RATIO_FIX)
+
+-include $(wildcard $(BENCH_OBJ:.o=.d))

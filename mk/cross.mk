@@ -58,18 +58,19 @@ M7_TWIN   := $(M7_DIR)/hpfc-m7-host
 .PHONY: cortex-m7 cortex-m7-run
 .SECONDARY: $(M7_OBJ)
 
-$(M7_DIR)/obj/%.o: src/%.c $(wildcard include/hpfc/*.h src/*.h)
+# Header dependencies: DEPFLAGS of the top Makefile, read at the end of this file.
+$(M7_DIR)/obj/%.o: src/%.c
 	@mkdir -p $(dir $@)
 	$(M7_PREFIX)gcc $(CPPFLAGS_CORE) $(M7_WARN) $(M7_ARCH) -ffreestanding $(M7_CFLAGS) \
-	  -fstack-usage -fcallgraph-info=su -c $< -o $@
+	  -fstack-usage -fcallgraph-info=su $(DEPFLAGS) -c $< -o $@
 
 $(M7_LIB): $(M7_OBJ)
 	@rm -f $@
 	$(M7_PREFIX)ar rcs $@ $^
 
-$(M7_DIR)/%.o: tools/cross/%.c $(wildcard include/hpfc/*.h)
+$(M7_DIR)/%.o: tools/cross/%.c
 	@mkdir -p $(dir $@)
-	$(M7_PREFIX)gcc $(CPPFLAGS_CORE) $(M7_WARN) $(M7_ARCH) -ffreestanding $(M7_CFLAGS) -c $< -o $@
+	$(M7_PREFIX)gcc $(CPPFLAGS_CORE) $(M7_WARN) $(M7_ARCH) -ffreestanding $(M7_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 # No crt0 and no syscalls: the image's own vector table and reset handler; newlib-nano
 # only for memcpy/memset/strcmp and libm.
@@ -81,7 +82,7 @@ $(M7_ELF): $(M7_DIR)/m7_startup.o $(M7_DIR)/m7_main.o $(M7_LIB) tools/cross/m7.l
 # The same program on the host, to compare its output with the emulated Cortex-M7's.
 $(M7_TWIN): tools/cross/m7_main.c $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) $(HOST_CFLAGS) -DM7_HOST $< $(LIB) -lm -o $@
+	$(CC) $(CPPFLAGS_CORE) $(HOST_CFLAGS) $(DEPFLAGS) -DM7_HOST $< $(LIB) -lm -o $@
 
 cortex-m7:
 	@sh tools/cross/deps.sh arm-none-eabi run
@@ -90,3 +91,5 @@ cortex-m7:
 cortex-m7-run: $(M7_LIB) $(M7_ELF) $(M7_TWIN)
 	@sh tools/cross/m7_report.sh $(M7_PREFIX) $(M7_LIB) $(M7_DIR)/obj $(M7_ELF) \
 	  $(M7_DIR)/hpfc-m7.map $(M7_TWIN)
+
+-include $(wildcard $(M7_OBJ:.o=.d) $(M7_DIR)/m7_startup.d $(M7_DIR)/m7_main.d $(M7_TWIN).d)

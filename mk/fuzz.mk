@@ -23,7 +23,6 @@ FUZZ_CFLAGS  ?= -O1 -g -fno-omit-frame-pointer
 # gcc build (fuzz-replay, in make test) is the one that enforces them.
 FUZZ_ALLFLAGS := $(filter-out -Werror,$(WARN)) -D_POSIX_C_SOURCE=200809L $(FUZZ_CFLAGS) $(FUZZ_SAN)
 FUZZ_INC := -Iinclude -Iport -Isim/common -Isim/app -Itools/replay -Itests/fuzz
-FUZZ_HDR := tests/fuzz/fuzz.h $(wildcard include/hpfc/*.h port/*.h sim/common/*.h sim/app/*.h tools/replay/*.h)
 
 # What each harness links, as sources (fuzz build) and as the main build's objects
 # (replay build: the same objects make test links).
@@ -46,11 +45,14 @@ fuzz_obj_scenario := $(BUILD)/obj/sim/app/scenario.o $(PFILE_OBJ) \
 fuzz_obj_step     := $(LIB)
 
 FUZZ_BIN   := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_NAMES))
+FUZZ_OBJ   := $(patsubst %,$(FUZZ_DIR)/obj/%.o,$(sort $(basename $(foreach n,$(FUZZ_NAMES),$(fuzz_src_$(n)) tests/fuzz/fuzz_$(n).c))))
 FUZZ_RBIN  := $(patsubst %,$(FUZZ_REPLAY_DIR)/fuzz-replay-%,$(FUZZ_NAMES))
+# The replay builds' own objects: each harness and the main that feeds it files.
+FUZZ_ROBJ  := $(patsubst %,$(FUZZ_REPLAY_DIR)/obj/fuzz_%.o,$(FUZZ_NAMES)) $(FUZZ_REPLAY_DIR)/obj/replay_main.o
 FUZZ_GEN   := $(FUZZ_REPLAY_DIR)/gen_corpus
 
 .PHONY: fuzz fuzz-build fuzz-run fuzz-merge fuzz-replay fuzz-replay-build fuzz-corpus deps-fuzz
-.SECONDARY: $(patsubst %,$(FUZZ_DIR)/obj/%.o,$(sort $(basename $(foreach n,$(FUZZ_NAMES),$(fuzz_src_$(n)) tests/fuzz/fuzz_$(n).c))))
+.SECONDARY: $(FUZZ_OBJ)
 
 deps-fuzz:
 	@sh tools/deps.sh fuzz
@@ -64,18 +66,27 @@ fuzz-build: $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 fuzz-run:
 	@sh tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_JOBS) $(FUZZ_TARGETS)
 
-# Library and harness sources under the fuzzer's coverage instrumentation.
-$(FUZZ_DIR)/obj/%.o: %.c $(FUZZ_HDR)
+# Library and harness sources under the fuzzer's coverage instrumentation. Header
+# dependencies: DEPFLAGS of the top Makefile, read at the end of this file.
+$(FUZZ_DIR)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) $(FUZZ_INC) $(FUZZ_ALLFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+	$(FUZZ_CC) $(FUZZ_INC) $(FUZZ_ALLFLAGS) -fsanitize=fuzzer-no-link $(DEPFLAGS) -c $< -o $@
+
+# The harnesses for the replay build, with gcc and the tests' warnings: objects, so that
+# each source has its .d file (one compile of two sources would keep the last one's).
+$(FUZZ_REPLAY_DIR)/obj/%.o: tests/fuzz/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(FUZZ_INC) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+# Objects of another compiler are rebuilt (mk/cross.mk's stamp, as the main build's).
+$(FUZZ_ROBJ): $(HPFC_TC_STAMP)
 
 define fuzz_link
 $(FUZZ_DIR)/fuzz_$(1): $(FUZZ_DIR)/obj/tests/fuzz/fuzz_$(1).o $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(fuzz_src_$(1)))
 	$$(FUZZ_CC) $$(FUZZ_ALLFLAGS) -fsanitize=fuzzer $$^ -lm -o $$@
 
-$(FUZZ_REPLAY_DIR)/fuzz-replay-$(1): tests/fuzz/fuzz_$(1).c tests/fuzz/replay_main.c $(FUZZ_HDR) $(fuzz_obj_$(1))
-	@mkdir -p $$(dir $$@)
-	$$(CC) $$(FUZZ_INC) $$(HOST_CFLAGS) tests/fuzz/fuzz_$(1).c tests/fuzz/replay_main.c $(fuzz_obj_$(1)) -lm -o $$@
+$(FUZZ_REPLAY_DIR)/fuzz-replay-$(1): $(FUZZ_REPLAY_DIR)/obj/fuzz_$(1).o $(FUZZ_REPLAY_DIR)/obj/replay_main.o $(fuzz_obj_$(1))
+	$$(CC) $$(HOST_CFLAGS) $(FUZZ_REPLAY_DIR)/obj/fuzz_$(1).o $(FUZZ_REPLAY_DIR)/obj/replay_main.o \
+	  $(fuzz_obj_$(1)) -lm -o $$@
 endef
 $(foreach n,$(FUZZ_NAMES),$(eval $(call fuzz_link,$(n))))
 
@@ -101,7 +112,7 @@ fuzz-replay: fuzz-replay-build
 
 $(FUZZ_GEN): tests/fuzz/gen_corpus.c $(PORT_LIB) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(FUZZ_INC) $(HOST_CFLAGS) $< $(PORT_LIB) $(LIB) -lm -o $@
+	$(CC) $(FUZZ_INC) $(HOST_CFLAGS) $(DEPFLAGS) $< $(PORT_LIB) $(LIB) -lm -o $@
 
 fuzz-corpus: $(FUZZ_GEN)
 	@for n in $(FUZZ_NAMES); do mkdir -p $(FUZZ_CORPUS)/$$n; rm -f $(FUZZ_CORPUS)/$$n/gen-*; done
@@ -134,3 +145,5 @@ fuzz-coverage: deps-fuzz
 	  $(FUZZ_LLVM_COV) report $(FUZZ_COV_DIR)/cov_$$n -instr-profile=$(FUZZ_COV_DIR)/$$n.profdata \
 	    $$(echo $$s | tr ' ' '\n' | grep -v '^src/') | sed "s/^/$$n: /"; \
 	done
+
+-include $(wildcard $(FUZZ_OBJ:.o=.d) $(FUZZ_ROBJ:.o=.d) $(FUZZ_GEN).d)

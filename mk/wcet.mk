@@ -13,7 +13,6 @@ WCET_DIR    := $(BUILD)/wcet
 WCET_BIN    := $(WCET_DIR)/hpfc-wcet
 WCET_CG_BIN := $(WCET_DIR)/hpfc-wcet-cg
 WCET_STATES := $(WCET_DIR)/e1_run.states
-WCET_HDR    := tools/wcet/states.h sim/common/toy_plant.h $(wildcard include/hpfc/*.h port/prng.h)
 WCET_HOST_OBJ := $(WCET_DIR)/obj/wcet.o $(WCET_DIR)/obj/states.o $(WCET_DIR)/obj/toy_plant.o
 
 # The callgrind binary compiles the core again with fixed flags, so the instruction
@@ -28,28 +27,29 @@ WCET_CG_OBJ := $(patsubst src/%.c,$(WCET_DIR)/cg/src/%.o,$(SRC)) \
 .PHONY: wcet
 .SECONDARY: $(WCET_HOST_OBJ) $(WCET_CG_OBJ)
 
-$(WCET_DIR)/obj/toy_plant.o: sim/common/toy_plant.c $(WCET_HDR)
+# Header dependencies: DEPFLAGS of the top Makefile, read at the end of this file.
+$(WCET_DIR)/obj/toy_plant.o: sim/common/toy_plant.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(WCET_DIR)/obj/%.o: tools/wcet/%.c $(WCET_HDR)
+$(WCET_DIR)/obj/%.o: tools/wcet/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 $(WCET_BIN): $(WCET_HOST_OBJ) $(LIB)
 	$(CC) $(HOST_CFLAGS) $(WCET_HOST_OBJ) $(LIB) -lm -o $@
 
-$(WCET_DIR)/cg/src/%.o: src/%.c $(wildcard include/hpfc/*.h src/*.h)
+$(WCET_DIR)/cg/src/%.o: src/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) $(WARN) $(WCET_CG_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) $(WARN) $(WCET_CG_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(WCET_DIR)/cg/toy_plant.o: sim/common/toy_plant.c $(WCET_HDR)
+$(WCET_DIR)/cg/toy_plant.o: sim/common/toy_plant.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L $(DEPFLAGS) -c $< -o $@
 
-$(WCET_DIR)/cg/%.o: tools/wcet/%.c $(WCET_HDR)
+$(WCET_DIR)/cg/%.o: tools/wcet/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L $(DEPFLAGS) -c $< -o $@
 
 $(WCET_CG_BIN): $(WCET_CG_OBJ)
 	$(CC) $(WCET_CG_CFLAGS) $(WCET_CG_OBJ) -lm -Wl,-z,now -o $@
@@ -62,3 +62,5 @@ wcet: $(LIB) $(WCET_BIN) $(WCET_CG_BIN) $(WCET_STATES)
 	@CC="$(CC)" sh tools/wcet/run_wcet.sh $(WCET_BIN) $(WCET_CG_BIN) $(WCET_STATES) \
 	  $(BUILD)/obj/src $(WCET_DIR) $(WCET_CALLS) $(WCET_BUDGET_NS) $(WCET_MAX_INSN) \
 	  $(WCET_MAX_RATIO) $(STACK_BOUND)
+
+-include $(wildcard $(patsubst %.o,%.d,$(WCET_HOST_OBJ) $(WCET_CG_OBJ)))
