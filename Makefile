@@ -37,6 +37,14 @@ HOST_CFLAGS   := $(WARN) $(CFLAGS) -D_POSIX_C_SOURCE=200809L
 # header that is removed does not stop the build. The .d files are read at the end of
 # this file and of each mk/*.mk; on a first build there are none and nothing needs them.
 DEPFLAGS := -MMD -MP
+# dep_files LIST: the .d files of LIST's objects (x.o -> x.d) and programs (prog ->
+# prog.d) that exist. dep_missing LIST: those of LIST that exist without theirs (built
+# by a Makefile that wrote none): they are rebuilt once, or no header change reaches them.
+dep_file    = $(if $(filter %.o,$(1)),$(1:.o=.d),$(1).d)
+dep_files   = $(wildcard $(foreach t,$(1),$(call dep_file,$(t))))
+dep_missing = $(foreach t,$(wildcard $(1)),$(if $(wildcard $(call dep_file,$(t))),,$(t)))
+.PHONY: hpfc-dep-force
+hpfc-dep-force: ;
 
 SRC  := $(wildcard src/*.c)
 OBJ  := $(patsubst src/%.c,$(BUILD)/obj/src/%.o,$(SRC))
@@ -295,10 +303,13 @@ install: $(LIB) $(PORT_LIB) $(INSTALL_PROGS)
 clean:
 	rm -rf $(BUILD)
 
-# The header dependencies of the objects and programs above (DEPFLAGS).
--include $(wildcard $(patsubst %.o,%.d,$(OBJ) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) \
-                      $(PORT_OBJ) $(REPLAY_OBJ)) \
-           $(addsuffix .d,$(TEST_BIN) $(SIMT_BIN) $(PORTT_BIN) $(TOOLS) $(TEST_HELPERS)))
+# The header dependencies of the objects and programs compiled above (DEPFLAGS);
+# hpfc-replay is linked from objects and has none of its own.
+DEP_TARGETS := $(OBJ) $(TSUP_OBJ) $(SIMC_OBJ) $(SIMP_OBJ) $(SIMA_OBJ) $(PORT_OBJ) $(REPLAY_OBJ) \
+               $(TEST_BIN) $(SIMT_BIN) $(PORTT_BIN) $(filter-out $(BUILD)/hpfc-replay,$(TOOLS)) \
+               $(TEST_HELPERS)
+-include $(call dep_files,$(DEP_TARGETS))
+$(call dep_missing,$(DEP_TARGETS)): hpfc-dep-force
 
 # Timing and WCET, the Eigen comparison, cross builds (issue 4): docs/timing.md.
 -include mk/wcet.mk mk/bench.mk mk/cross.mk

@@ -39,4 +39,5 @@ bench-run: $(BENCH_BIN) $(WCET_STATES)
 	@CC="$(CC)" CXX="$(CXX)" sh bench/run_bench.sh run $(BENCH_BIN) $(WCET_STATES) $(BENCH_CALLS) \
 	  $(BENCH_MIN_RATIO_DYN) $(BENCH_MIN_RATIO_FIX)
 
--include $(wildcard $(BENCH_OBJ:.o=.d))
+-include $(call dep_files,$(BENCH_OBJ))
+$(call dep_missing,$(BENCH_OBJ)): hpfc-dep-force

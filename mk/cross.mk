@@ -92,4 +92,6 @@ cortex-m7-run: $(M7_LIB) $(M7_ELF) $(M7_TWIN)
 	@sh tools/cross/m7_report.sh $(M7_PREFIX) $(M7_LIB) $(M7_DIR)/obj $(M7_ELF) \
 	  $(M7_DIR)/hpfc-m7.map $(M7_TWIN)
 
--include $(wildcard $(M7_OBJ:.o=.d) $(M7_DIR)/m7_startup.d $(M7_DIR)/m7_main.d $(M7_TWIN).d)
+M7_DEP := $(M7_OBJ) $(M7_DIR)/m7_startup.o $(M7_DIR)/m7_main.o $(M7_TWIN)
+-include $(call dep_files,$(M7_DEP))
+$(call dep_missing,$(M7_DEP)): hpfc-dep-force

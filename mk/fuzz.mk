@@ -146,4 +146,5 @@ fuzz-coverage: deps-fuzz
 	    $$(echo $$s | tr ' ' '\n' | grep -v '^src/') | sed "s/^/$$n: /"; \
 	done
 
--include $(wildcard $(FUZZ_OBJ:.o=.d) $(FUZZ_ROBJ:.o=.d) $(FUZZ_GEN).d)
+-include $(call dep_files,$(FUZZ_OBJ) $(FUZZ_ROBJ) $(FUZZ_GEN))
+$(call dep_missing,$(FUZZ_OBJ) $(FUZZ_ROBJ) $(FUZZ_GEN)): hpfc-dep-force

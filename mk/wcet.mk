@@ -63,4 +63,5 @@ wcet: $(LIB) $(WCET_BIN) $(WCET_CG_BIN) $(WCET_STATES)
 	  $(BUILD)/obj/src $(WCET_DIR) $(WCET_CALLS) $(WCET_BUDGET_NS) $(WCET_MAX_INSN) \
 	  $(WCET_MAX_RATIO) $(STACK_BOUND)
 
--include $(wildcard $(patsubst %.o,%.d,$(WCET_HOST_OBJ) $(WCET_CG_OBJ)))
+-include $(call dep_files,$(WCET_HOST_OBJ) $(WCET_CG_OBJ))
+$(call dep_missing,$(WCET_HOST_OBJ) $(WCET_CG_OBJ)): hpfc-dep-force
