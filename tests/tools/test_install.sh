@@ -22,6 +22,11 @@ trap 'exit 1' INT TERM
 # Nothing from the environment may add an include or library path behind pkg-config.
 unset CPATH C_INCLUDE_PATH LIBRARY_PATH PKG_CONFIG_PATH PKG_CONFIG_SYSROOT_DIR
 warn="-std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror"
+if ! command -v pkg-config > /dev/null 2>&1; then
+  no "pkg-config not found (sh tools/deps.sh test installs pkgconf)"
+  echo "$pass passed, $fail failed"
+  exit 1
+fi
 
 # inst DEST ARGS...: make install with ARGS into DEST; its output in DEST.log.
 inst() {
