@@ -95,7 +95,7 @@ want="-I$S/usr/include -L$S/usr/lib -lhpfc -lm"
 if [ "$(echo $got)" = "$want" ]; then ok "pkg-config --cflags --libs hpfc: $(echo "$want" | sed "s|$S|STAGE|g")"
 else no "pkg-config --cflags --libs hpfc: '$got', want '$want'"; fi
 got=$(pc "$S" --libs hpfc-port 2>&1)
-want="-L$S/usr/lib -lhpfc_port -lhpfc -lm"
+want="-L$S/usr/lib -lhpfc_port -pthread -lhpfc -lm"
 if [ "$(echo $got)" = "$want" ]; then ok "pkg-config --libs hpfc-port: $(echo "$want" | sed "s|$S|STAGE|g") (Requires: hpfc)"
 else no "pkg-config --libs hpfc-port: '$got', want '$want'"; fi
 
@@ -202,7 +202,7 @@ if inst "$O" PREFIX="$O" LIBDIR="$O/lib64" && [ -f "$O/lib64/libhpfc_port.a" ] &
   ok "make install PREFIX=... LIBDIR=...: lib64, include, bin"
 else no "make install PREFIX=... LIBDIR=...: $(tail -3 "$O.log")"; fi
 got=$(PKG_CONFIG_LIBDIR="$O/lib64/pkgconfig" pkg-config --cflags --libs hpfc-port 2>&1)
-if [ "$(echo $got)" = "-I$O/include -L$O/lib64 -lhpfc_port -lhpfc -lm" ] &&
+if [ "$(echo $got)" = "-I$O/include -L$O/lib64 -lhpfc_port -pthread -lhpfc -lm" ] &&
    grep -q '^libdir=${prefix}/lib64$' "$O/lib64/pkgconfig/hpfc.pc"; then
   ok "its .pc files: libdir=\${prefix}/lib64"
 else no "its .pc files: $got"; fi
