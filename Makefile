@@ -149,7 +149,7 @@ $(BUILD)/tests/test_replay_io: CPPFLAGS_CORE += -Itools/replay
 $(BUILD)/tests/test_replay_io: $(wildcard tools/replay/*.c tools/replay/*.h)
 $(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ) $(wildcard tests/support/*.h sim/common/*.h)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isrc -Itests/support -Isim/common $(HOST_CFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
 
 $(BUILD)/hpfc-replay: tools/replay/replay.c $(wildcard tools/replay/*.c tools/replay/*.h) $(LIB)
 	@mkdir -p $(dir $@)

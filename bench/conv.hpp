@@ -3,8 +3,9 @@
 // with Eigen 3 JacobiSVD pseudoinverses, explicit N_i = N_{i-1} (I - pinv(M_i) M_i),
 // M_i = A_i N_{i-1}.
 // The parts of hpfc_step that are not linear algebra are hpfc's own functions here, as
-// the kinematics are: the contact mode machine (contact.h), the joint-limit rows and the
-// velocity / acceleration limit scaling (joint_limits.h).
+// the kinematics are: the contact mode machine, the joint-limit rows and the velocity /
+// acceleration limit scaling (the library's private src/contact_machine.h and
+// src/limits_stage.h).
 #ifndef HPFC_BENCH_CONV_HPP
 #define HPFC_BENCH_CONV_HPP
 
@@ -17,6 +18,8 @@
 extern "C" {
 #include "hpfc/hpfc.h"
 }
+#include "contact_machine.h"
+#include "limits_stage.h"
 
 namespace conv {
 

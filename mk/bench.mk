@@ -22,9 +22,10 @@ BENCH_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=posix_memali
 
 # Eigen's fixed-size JacobiSVD instances take minutes to compile: one object per
 # implementation, so that make -j builds them in parallel.
-$(BENCH_DIR)/%.o: bench/%.cpp bench/conv.hpp bench/impl.hpp tools/wcet/states.h $(wildcard include/hpfc/*.h)
+# -Isrc: the conventional period calls hpfc's private stages (contact machine, limits).
+$(BENCH_DIR)/%.o: bench/%.cpp bench/conv.hpp bench/impl.hpp tools/wcet/states.h $(wildcard include/hpfc/*.h src/*.h)
 	@mkdir -p $(dir $@)
-	$(CXX) $(BENCH_CXXFLAGS) $(BENCH_WARN) -isystem $(EIGEN_INC) $(CPPFLAGS_CORE) -Itools/wcet -c $< -o $@
+	$(CXX) $(BENCH_CXXFLAGS) $(BENCH_WARN) -isystem $(EIGEN_INC) $(CPPFLAGS_CORE) -Isrc -Itools/wcet -c $< -o $@
 
 $(BENCH_BIN): $(BENCH_OBJ) $(WCET_DIR)/obj/states.o $(WCET_DIR)/obj/toy_plant.o $(LIB)
 	$(CXX) $(BENCH_CXXFLAGS) $(BENCH_OBJ) $(WCET_DIR)/obj/states.o $(WCET_DIR)/obj/toy_plant.o \

@@ -13,7 +13,7 @@ WCET_DIR    := $(BUILD)/wcet
 WCET_BIN    := $(WCET_DIR)/hpfc-wcet
 WCET_CG_BIN := $(WCET_DIR)/hpfc-wcet-cg
 WCET_STATES := $(WCET_DIR)/e1_run.states
-WCET_HDR    := tools/wcet/states.h sim/common/toy_plant.h $(wildcard include/hpfc/*.h port/prng.h)
+WCET_HDR    := tools/wcet/states.h sim/common/toy_plant.h $(wildcard include/hpfc/*.h src/*.h port/prng.h)
 WCET_HOST_OBJ := $(WCET_DIR)/obj/wcet.o $(WCET_DIR)/obj/states.o $(WCET_DIR)/obj/toy_plant.o
 
 # The callgrind binary compiles the core again with fixed flags, so the instruction
@@ -32,9 +32,10 @@ $(WCET_DIR)/obj/toy_plant.o: sim/common/toy_plant.c $(WCET_HDR)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) -c $< -o $@
 
+# -Isrc: hpfc-wcet times the private stages of hpfc_step (src/priority.h) alone.
 $(WCET_DIR)/obj/%.o: tools/wcet/%.c $(WCET_HDR)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isrc -Isim/common -Iport $(HOST_CFLAGS) -c $< -o $@
 
 $(WCET_BIN): $(WCET_HOST_OBJ) $(LIB)
 	$(CC) $(HOST_CFLAGS) $(WCET_HOST_OBJ) $(LIB) -lm -o $@
@@ -49,7 +50,7 @@ $(WCET_DIR)/cg/toy_plant.o: sim/common/toy_plant.c $(WCET_HDR)
 
 $(WCET_DIR)/cg/%.o: tools/wcet/%.c $(WCET_HDR)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isrc -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L -c $< -o $@
 
 $(WCET_CG_BIN): $(WCET_CG_OBJ)
 	$(CC) $(WCET_CG_CFLAGS) $(WCET_CG_OBJ) -lm -Wl,-z,now -o $@

@@ -1,5 +1,5 @@
 /* The commutation terms of the level-1 sliding modes (paper eqs. 13, 22, 26-30). */
-#include "hpfc/commutation.h"
+#include "commutation.h"
 
 #include <math.h>
 

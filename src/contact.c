@@ -1,7 +1,7 @@
-/* The contact mode machine (contact.h): thresholds with a dwell time for loss, bounded
- * travel for an approach, and the bounded kinematic targets level 1 follows out of
- * contact. Not in the paper, which starts and stays in contact: docs/contact.md. */
-#include "hpfc/contact.h"
+/* The contact mode machine (contact_machine.h): thresholds with a dwell time for loss,
+ * bounded travel for an approach, and the bounded kinematic targets level 1 follows out
+ * of contact. Not in the paper, which starts and stays in contact: docs/contact.md. */
+#include "contact_machine.h"
 
 #include <math.h>
 #include <stddef.h>

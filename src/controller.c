@@ -3,9 +3,12 @@
  * solved in priority order. Every failure leaves qdd_c at zero and says why. */
 #include "hpfc/controller.h"
 
-#include "hpfc/commutation.h"
-#include "hpfc/priority.h"
 #include "hpfc/wrench.h"
+
+#include "commutation.h"
+#include "contact_machine.h"
+#include "limits_stage.h"
+#include "priority.h"
 
 #include <math.h>
 #include <stddef.h>

@@ -1,9 +1,9 @@
 /* Joint position limits as level-1 one-sided sliding-mode rows and the priority-
  * preserving scaling of the command to the velocity and acceleration limits
- * (joint_limits.h). Not in the paper, which keeps the arm far from its limits. */
-#include "hpfc/joint_limits.h"
+ * (limits_stage.h). Not in the paper, which keeps the arm far from its limits. */
+#include "limits_stage.h"
 
-#include "hpfc/commutation.h"
+#include "commutation.h"
 
 #include <math.h>
 #include <stddef.h>

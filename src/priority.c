@@ -1,5 +1,5 @@
 /* Task-priority recursion with N kept as an orthonormal basis Z of its range
- * (include/hpfc/priority.h). One level, f = n - k free directions:
+ * (priority.h). One level, f = n - k free directions:
  *
  *   C = A Z'                        m x f: the task in free coordinates, M = A N = C Z
  *   wide (m <= f):  C  = [L 0] G'   Householder LQ, L m x m lower triangular
@@ -20,7 +20,7 @@
  * Vectors are stored at their full compile-time width, zero-padded, and the short
  * kernels are unrolled over it: at these sizes loop control would cost more than
  * the arithmetic it skips. */
-#include "hpfc/priority.h"
+#include "priority.h"
 
 #include <float.h>
 #include <math.h>

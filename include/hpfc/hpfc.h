@@ -14,7 +14,6 @@
 #include "hpfc/params.h"
 #include "hpfc/wrench.h"
 #include "hpfc/payload.h"
-#include "hpfc/commutation.h"
 #include "hpfc/priority.h"
 #include "hpfc/contact.h"
 #include "hpfc/joint_limits.h"

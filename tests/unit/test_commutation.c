@@ -9,7 +9,7 @@
 
 #include <math.h>
 
-#include "hpfc/commutation.h"
+#include "commutation.h" /* private: src/commutation.h */
 
 static const hpfc_eq_gains G = {2.0, 3.0, 1.5, 0.7};
 

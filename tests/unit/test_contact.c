@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "hpfc/hpfc.h"
+#include "contact_machine.h" /* private: src/contact_machine.h */
 
 /* The TCP pose the inputs point at. */
 static hpfc_pose tcp;

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 
 #include "hpfc/hpfc.h"
+#include "commutation.h" /* private: the level-1 terms, rebuilt by a test */
 #include "rng.h"
 
 static const double sawyer_q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};

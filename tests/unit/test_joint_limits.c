@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "hpfc/hpfc.h"
+#include "limits_stage.h" /* private: src/limits_stage.h */
 #include "rng.h"
 
 static void test_rows(void **st)

@@ -11,7 +11,8 @@
 #include <math.h>
 #include <string.h>
 
-#include "hpfc/priority.h"
+#include "hpfc/hpfc.h"
+#include "priority.h" /* private: the recursion, src/priority.h */
 #include "rng.h"
 
 static void random_task(rng_state *r, int m, int n, int rank, hpfc_mat *A, double *b)

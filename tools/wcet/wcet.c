@@ -3,6 +3,8 @@
  * callgrind. tools/wcet/run_wcet.sh drives it for `make wcet`; docs/timing.md. */
 #include "states.h"
 
+#include "priority.h" /* private (src/): the parts of hpfc_step timed alone */
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>

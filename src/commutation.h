@@ -1,8 +1,8 @@
 /* The switching (commutation) terms of the level-1 sliding modes: five for the
- * equalities, two for the inequality (docs/method.md sec. 4). Pure functions, so each can
- * be pinned by tests and reused by tools. */
-#ifndef HPFC_COMMUTATION_H
-#define HPFC_COMMUTATION_H
+ * equalities, two for the inequality (docs/method.md sec. 4), a stage of hpfc_step private
+ * to the library and its tests. Pure functions, so each can be pinned by a test. */
+#ifndef HPFC_SRC_COMMUTATION_H
+#define HPFC_SRC_COMMUTATION_H
 
 #include "hpfc/params.h"
 
