@@ -22,6 +22,8 @@
  * the arithmetic it skips. */
 #include "priority.h"
 
+#include "jacobi.h"
+
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
@@ -30,35 +32,11 @@
 #define NL HPFC_MAT_MAX             /* width of local (task or free) coordinates */
 #define KW ((NJ + 3) & ~3)          /* width of a Jacobi row when p > 4 */
 
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
-#define PR_UNROLL _Pragma("GCC unroll 16")
-#else
-#define PR_UNROLL
-#endif
-
-/* Rows i, j of the Jacobi problem count as orthogonal when |<wi,wj>| <= PR_TOL ||wi||
- * ||wj|| (as svd.c: a few ulps, since a tighter test would chase the round-off of the
- * dot product itself). */
-#define PR_TOL 2.0e-15
-#define PR_TOL2 (PR_TOL * PR_TOL)
-
-/* A row whose norm falls below PR_NEGL ||C||_F is round-off in any double-precision
- * SVD: it is no longer rotated and ends as s = 0 (svd.c's SVD_NEGL). */
-#define PR_NEGL (8.0 * DBL_EPSILON)
-
-/* |g| <= PR_SMALL |d|: the rotation angle from truncated series (see pair_step()) */
-#define PR_SMALL 1.0e-4
-
-/* Absolute floor of a negligible squared norm. ||C||_F^2 is in [2^-60, 2^60] (scaled
- * there by a power of two otherwise), so every product of the rotation test,
- * PR_TOL2 a b with a, b above the floor, is a normal number. */
-#define PR_ZERO2 1.0e-100
-
 static inline double dot_w(const double *a, const double *b, const int w)
 {
     double s = 0.0;
     int j;
-    PR_UNROLL
+    HPFC_UNROLL
     for (j = 0; j < w; ++j) s += a[j] * b[j];
     return s;
 }
@@ -66,7 +44,7 @@ static inline double dot_w(const double *a, const double *b, const int w)
 static inline void axpy_j(double *y, double a, const double *x)
 {
     int j;
-    PR_UNROLL
+    HPFC_UNROLL
     for (j = 0; j < NJ; ++j) y[j] += a * x[j];
 }
 
@@ -75,7 +53,7 @@ static inline void reflect_w(double *x, const double *v, double beta, const int 
 {
     const double g = beta * dot_w(v, x, lw);
     int j;
-    PR_UNROLL
+    HPFC_UNROLL
     for (j = 0; j < lw; ++j) x[j] -= g * v[j];
 }
 
@@ -86,10 +64,10 @@ static void to_joint(const hpfc_nullspace *ns, const double *z, double *out)
     const int f = ns->n - ns->k;
     int i;
     if (ns->form == HPFC_NS_IDENTITY) {
-        PR_UNROLL
+        HPFC_UNROLL
         for (i = 0; i < NJ; ++i) out[i] = z[i]; /* z is zero beyond n */
     } else {
-        PR_UNROLL
+        HPFC_UNROLL
         for (i = 0; i < NJ; ++i) out[i] = 0.0;
         for (i = 0; i < f; ++i) axpy_j(out, z[i], ns->Z[i]);
     }
@@ -145,18 +123,18 @@ hpfc_status hpfc_nullspace_matrix(const hpfc_nullspace *ns, hpfc_mat *N)
  * into the Jacobi rows K as soon as it is final (K = L' when wide, K = L when tall, so
  * that K = T' either way) and cleared in X, so row i is zero before entry i when its
  * turn comes and X[i] ends as v_i. A row negligible from its diagonal on (squared norm
- * <= PR_ZERO2) gets beta_i = 0 (the identity) and L_ii = 0. K's rows are zero beyond
+ * <= JACOBI_ZERO2) gets beta_i = 0 (the identity) and L_ii = 0. K's rows are zero beyond
  * entry p.
  * When wide, the rows are pivoted (the largest remaining norm first, with r permuted
  * alike: P X = [L 0] H', t = P r): the triangle is then graded and the Jacobi sweeps
  * on L' need fewer rotations. */
-static inline void lq_w(double X[][NL], int p, int wide, double (*K)[2 * KW],
+static inline void lq_w(double X[][NL], int p, int wide, jacobi_row *K,
                         double *beta, double *r, const int w)
 {
     double rn[NL]; /* remaining squared norms of the rows, for the pivot choice */
     int i, j, l;
     for (i = 0; i < p; ++i) {
-        PR_UNROLL
+        HPFC_UNROLL
         for (j = 0; j < KW; ++j) K[i][j] = 0.0;
         rn[i] = wide ? dot_w(X[i], X[i], w) : 0.0;
     }
@@ -168,7 +146,7 @@ static inline void lq_w(double X[][NL], int p, int wide, double (*K)[2 * KW],
                 if (rn[j] > rn[best]) best = j;
             if (best != i) {
                 double x;
-                PR_UNROLL
+                HPFC_UNROLL
                 for (l = 0; l < w; ++l) {
                     x = X[i][l];
                     X[i][l] = X[best][l];
@@ -185,11 +163,11 @@ static inline void lq_w(double X[][NL], int p, int wide, double (*K)[2 * KW],
                 rn[best] = rn[i];
             }
         }
-        PR_UNROLL
+        HPFC_UNROLL
         for (l = 0; l < w; ++l) v[l] = X[i][l];
         s2 = dot_w(v, v, w); /* exactly, not the downdated pivot norm */
         beta[i] = 0.0;
-        if (s2 > PR_ZERO2) {
+        if (s2 > JACOBI_ZERO2) {
             const double sigma = sqrt(s2), x0 = v[i];
             d = x0 >= 0.0 ? -sigma : sigma;
             v[i] = x0 - d;
@@ -210,132 +188,11 @@ static inline void lq_w(double X[][NL], int p, int wide, double (*K)[2 * KW],
 
 /* lq at a compile-time width: X's rows have w = f (wide) or m (tall) used entries, so a
  * level with four or fewer of them (level 2 under a 3-row level 1) skips the zero tail. */
-static void lq(double X[][NL], int p, int wide, double (*K)[2 * KW], double *beta,
+static void lq(double X[][NL], int p, int wide, jacobi_row *K, double *beta,
                double *r, int w)
 {
     if (w <= 4) lq_w(X, p, wide, K, beta, r, 4);
     else lq_w(X, p, wide, K, beta, r, NL);
-}
-
-/* Sorts the p rows of K (w + cw entries) by decreasing squared norm nrm[] (first w
- * entries): the cyclic sweeps then need fewer rotations. */
-static inline void sort_rows(double (*K)[2 * KW], double *nrm, int p, const int wc)
-{
-    int i, j, l;
-    for (i = 1; i < p; ++i)
-        for (j = i; j > 0 && nrm[j - 1] < nrm[j]; --j) {
-            const double x = nrm[j];
-            nrm[j] = nrm[j - 1];
-            nrm[j - 1] = x;
-            PR_UNROLL
-            for (l = 0; l < wc; ++l) {
-                const double y = K[j][l];
-                K[j][l] = K[j - 1][l];
-                K[j - 1][l] = y;
-            }
-        }
-}
-
-/* One Jacobi step on rows a, b of K (see jacobi()): 1 if it rotated */
-static inline int pair_step(double (*K)[2 * KW], double *nrm, int a, int b, double zero2,
-                            const int w, const int cw)
-{
-    double *wi = K[a], *wj = K[b];
-    const double na = nrm[a], nb = nrm[b];
-    double g = 0.0, d, ad, c, s, ni = 0.0, nj = 0.0;
-    int l;
-    if (na <= zero2 || nb <= zero2) return 0;
-    PR_UNROLL
-    for (l = 0; l < w; ++l) g += wi[l] * wj[l];
-    if (g * g <= PR_TOL2 * na * nb) return 0;
-    /* Values only (no accumulator): the rotation would move the two squared norms by
-     * sqrt(d^2/4 + g^2) - |d|/2 <= g^2 / |d|, d = nb - na. Below DBL_EPSILON of the
-     * smaller one the norms already are the singular values to the last bits (the
-     * remaining pairs add at most p - 1 such terms), and the solve needs no orthogonal
-     * rows: it used T itself. It saves most of the last, confirming sweep. */
-    if (cw == 0 && g * g <= DBL_EPSILON * fabs(nb - na) * (na < nb ? na : nb)) return 0;
-    /* Rutishauser's angle, the smaller root t of tan(theta), |theta| <= pi/4:
-     * t = sign(z) / (|z| + sqrt(1 + z^2)), z = d / 2g, d = nb - na. */
-    d = nb - na;
-    ad = fabs(d);
-    if (fabs(g) <= PR_SMALL * ad) {
-        /* Small angle (about half of all rotations: the later sweeps), x = g / d:
-         * t = x - x^3 + 2 x^5 - ..., cos = 1 - t^2/2 + 3 t^4/8 - ..., truncated where
-         * the next term is below 1e-24: one division, no square root. */
-        const double x = g / d, x2 = x * x;
-        const double t = x * (1.0 - x2 * (1.0 - 2.0 * x2)), t2 = t * t;
-        c = 1.0 - t2 * (0.5 - 0.375 * t2);
-        s = c * t;
-    } else {
-        /* in closed form: with h = sqrt(d^2 + 4 g^2), cos = sqrt((h + |d|) / 2h),
-         * sin = sign(d) 2 g / sqrt(2h (h + |d|)) */
-        const double h = sqrt(d * d + 4.0 * g * g);
-        const double inv = 1.0 / sqrt(2.0 * h * (h + ad));
-        c = (h + ad) * inv;
-        s = (d >= 0.0 ? 2.0 * g : -2.0 * g) * inv;
-    }
-    PR_UNROLL
-    for (l = 0; l < w + cw; ++l) {
-        const double x = wi[l], y = wj[l];
-        const double xr = c * x - s * y, yr = s * x + c * y;
-        wi[l] = xr;
-        wj[l] = yr;
-        if (l < w) {
-            ni += xr * xr;
-            nj += yr * yr;
-        }
-    }
-    /* the norms again from the entries: exact, and at these widths cheaper than
-     * guarding the update formula against cancellation */
-    nrm[a] = ni;
-    nrm[b] = nj;
-    return 1;
-}
-
-/* One-sided Jacobi on the p rows of K: their first w entries (zero beyond p) are
- * orthogonalised, the next cw entries (an accumulator) are rotated along. Cyclic
- * sweeps until every pair is orthogonal; rows with squared norm <= zero2 are frozen.
- * Returns the sweeps used, or -1 if HPFC_SVD_MAX_SWEEPS did not suffice. w and cw are
- * compile-time constants at each call, so the row loops unroll. */
-static inline int jacobi(double (*K)[2 * KW], double *nrm, const int p, double zero2,
-                         const int w, const int cw)
-{
-    int i, j, sweep;
-    for (sweep = 0; sweep < HPFC_SVD_MAX_SWEEPS; ++sweep) {
-        int rotated = 0;
-        if (p == 4) {
-            /* the round-robin order: two independent rotations at a time */
-            rotated |= pair_step(K, nrm, 0, 1, zero2, w, cw);
-            rotated |= pair_step(K, nrm, 2, 3, zero2, w, cw);
-            rotated |= pair_step(K, nrm, 0, 2, zero2, w, cw);
-            rotated |= pair_step(K, nrm, 1, 3, zero2, w, cw);
-            rotated |= pair_step(K, nrm, 0, 3, zero2, w, cw);
-            rotated |= pair_step(K, nrm, 1, 2, zero2, w, cw);
-        } else {
-            for (i = 0; i < p - 1; ++i)
-                for (j = i + 1; j < p; ++j) rotated |= pair_step(K, nrm, i, j, zero2, w, cw);
-        }
-        if (!rotated) return sweep + 1;
-    }
-    return -1;
-}
-
-/* Singular values sv[i] = ||K_i|| (0 for a frozen row) and perm, the rows by
- * decreasing value. */
-static inline void row_norms(double (*K)[2 * KW], const double *nrm, int p, double zero2,
-                             const int w, double *sv, int *perm)
-{
-    int i, j, l;
-    for (i = 0; i < p; ++i) {
-        double s2 = 0.0;
-        if (nrm[i] > zero2) {
-            PR_UNROLL
-            for (l = 0; l < w; ++l) s2 += K[i][l] * K[i][l];
-        }
-        sv[i] = sqrt(s2);
-        for (j = i; j > 0 && sv[perm[j - 1]] < sv[i]; --j) perm[j] = perm[j - 1];
-        perm[j] = i;
-    }
 }
 
 /* The singular values of T = K' (p x p, rows of K zero beyond p): Jacobi sweeps on
@@ -343,35 +200,35 @@ static inline void row_norms(double (*K)[2 * KW], const double *nrm, int p, doub
  * preconditioning (their Gram matrix is one LR step further towards diagonal). With
  * acc, K's rows carry the identity, permuted as they are sorted: at the end K_i =
  * [s_i y_i' | J_i] with T = Y S J, so J_i is T's right singular vector of s_i. */
-static inline int small_svd(double (*K)[2 * KW], int p, double zero2, int acc, double *sv,
+static inline int small_svd(jacobi_row *K, int p, double zero2, int acc, double *sv,
                             int *perm, const int w)
 {
     double nrm[NJ];
     int i, l, sweeps;
     for (i = 0; i < p; ++i) {
         double s2 = 0.0;
-        PR_UNROLL
+        HPFC_UNROLL
         for (l = 0; l < w; ++l) s2 += K[i][l] * K[i][l];
         nrm[i] = s2;
         if (acc) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < w; ++l) K[i][w + l] = l == i ? 1.0 : 0.0;
         }
     }
     if (acc) {
-        sort_rows(K, nrm, p, 2 * w);
-        sweeps = jacobi(K, nrm, p, zero2, w, w);
+        jacobi_sort(K, nrm, p, 2 * w);
+        sweeps = jacobi_sweeps(K, nrm, NULL, p, zero2, w, w);
     } else {
-        sort_rows(K, nrm, p, w);
-        sweeps = jacobi(K, nrm, p, zero2, w, 0);
+        jacobi_sort(K, nrm, p, w);
+        sweeps = jacobi_sweeps(K, nrm, NULL, p, zero2, w, 0);
     }
-    row_norms(K, nrm, p, zero2, w, sv, perm);
+    jacobi_values(K, nrm, p, zero2, w, sv, perm);
     return sweeps;
 }
 
 /* small_svd with its row width a constant for the usual sizes (3 and 4 rows), else KW.
  * The second pass with the accumulator (rank-deficient levels only) is not specialised. */
-static int svd_of_rows(double (*K)[2 * KW], int p, double zero2, int acc, double *sv,
+static int svd_of_rows(jacobi_row *K, int p, double zero2, int acc, double *sv,
                        int *perm)
 {
     if (acc) return small_svd(K, p, zero2, 1, sv, perm, KW);
@@ -389,10 +246,10 @@ static inline void apply_g_w(double *z, const double X[][NL], const double *beta
 {
     double y[NL];
     int i, l;
-    PR_UNROLL
+    HPFC_UNROLL
     for (l = 0; l < NL; ++l) y[l] = l < w ? z[l] : 0.0; /* all set: -Os cannot prove w */
     for (i = p - 1; i >= 0; --i) reflect_w(y, X[i], beta[i], w);
-    PR_UNROLL
+    HPFC_UNROLL
     for (l = 0; l < w; ++l) z[l] = y[l];
 }
 
@@ -404,10 +261,10 @@ static inline void apply_g_unit_w(double *z, int q, const double X[][NL], const 
     double y[NL];
     int i, l;
     const double g = beta[p - 1] * X[p - 1][q];
-    PR_UNROLL
+    HPFC_UNROLL
     for (l = 0; l < NL; ++l) y[l] = l < w ? (l == q ? 1.0 : 0.0) - g * X[p - 1][l] : 0.0;
     for (i = p - 2; i >= 0; --i) reflect_w(y, X[i], beta[i], w);
-    PR_UNROLL
+    HPFC_UNROLL
     for (l = 0; l < NL; ++l) z[l] = l < w ? y[l] : 0.0;
 }
 
@@ -470,28 +327,22 @@ static int full_rank_certain(const double (*Kc)[KW], int p, double fc, double un
     return tol->atol * wf * (1.0 + 1e-6) < unscale;
 }
 
-/* Squared norm below which a Jacobi row is round-off, for a triangle of ||T||_F^2 = fc */
-static double negligible2(double fc)
-{
-    const double z = PR_NEGL * PR_NEGL * fc;
-    return z < PR_ZERO2 ? PR_ZERO2 : z;
-}
-
 /* The value-only first pass on the p rows of K = T' (destroyed): M's singular values
  * s[0..p), descending (sv, perm: the caller's scratch). Returns the sweeps, or -1 if
  * the bound was reached (s then holds the best effort). */
-static int level_sv(double (*K)[2 * KW], int p, double fc, double unscale, double *s,
+static int level_sv(jacobi_row *K, int p, double fc, double unscale, double *s,
                     double *sv, int *perm)
 {
     int i;
-    const int sweeps = svd_of_rows(K, p, negligible2(fc), 0, sv, perm);
+    const int sweeps = svd_of_rows(K, p, jacobi_zero2(fc), 0, sv, perm);
     for (i = 0; i < p; ++i) s[i] = sv[perm[i]] * unscale;
     return sweeps;
 }
 
 int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
 {
-    double K[NJ][2 * KW], sv[NJ];
+    jacobi_row K[NJ];
+    double sv[NJ];
     int perm[NJ];
     int i, l, p;
     if (s == NULL) return -1;
@@ -518,7 +369,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     double Ap[NL][NJ];              /* A zero-padded, when n < NJ */
     const double *ar[NL];           /* rows of A at width NJ */
     double X[NL][NL];               /* C or C', then the reflections */
-    double K[NJ][2 * KW];           /* rows of the Jacobi problem */
+    jacobi_row K[NJ];               /* rows of the Jacobi problem */
     double Kc[NJ][KW];              /* K = T' before the sweeps */
     double loc[NJ + 1][NL];         /* dq and the new free directions, free coordinates */
     double beta[NL], r[NL], sv[NJ], qp[NJ], dq[NJ];
@@ -568,20 +419,20 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     p = wide ? m : f;
     if (!wide)
         for (i = 0; i < p; ++i) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < NL; ++l) X[i][l] = 0.0;
         }
     for (i = 0; i < m; ++i) {
         double c[NL];
         if (ns->form == HPFC_NS_BASIS) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < NL; ++l) c[l] = l < f ? dot_w(ar[i], ns->Z[l], NJ) : 0.0;
         } else {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < NL; ++l) c[l] = l < NJ ? ar[i][l] : 0.0;
         }
         if (wide) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < NL; ++l) X[i][l] = c[l];
         } else {
             for (l = 0; l < f; ++l) X[l][i] = c[l];
@@ -624,10 +475,10 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
      * T^-1 t, T[i][j] = Kc[j][i] (forward substitution when T = L, wide; backward when
      * T = L', tall); with G applied (wide) once the rank is known, and loc[1 + j] = G e_{p+j}. */
     for (i = 0; i < p; ++i) {
-        PR_UNROLL
+        HPFC_UNROLL
         for (l = 0; l < KW; ++l) Kc[i][l] = K[i][l];
     }
-    PR_UNROLL
+    HPFC_UNROLL
     for (l = 0; l < NL; ++l) loc[0][l] = 0.0;
     {
         double *u = loc[0];
@@ -686,13 +537,13 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
          * J_i (K_i . t) / s_i^2; the free directions are E J_i' for the other i and
          * G e_q for q >= p (wide). */
         for (i = 0; i < p; ++i) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < KW; ++l) K[i][l] = Kc[i][l];
         }
-        sweeps = svd_of_rows(K, p, negligible2(fc), 1, sv, perm);
+        sweeps = svd_of_rows(K, p, jacobi_zero2(fc), 1, sv, perm);
         if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
         for (j = 0; j <= nf; ++j) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < NL; ++l) loc[j][l] = 0.0;
         }
         for (i = 0; i < kept; ++i) {
@@ -717,7 +568,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     to_joint(ns, loc[0], dq);
     if (ns->form == HPFC_NS_IDENTITY) {
         for (j = 0; j < nf; ++j) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < NJ; ++l) ns->Z[j][l] = loc[1 + j][l]; /* zero beyond n */
         }
         ns->form = HPFC_NS_BASIS;
@@ -725,13 +576,13 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         double Zn[NJ][NJ];
         for (j = 0; j < nf; ++j) to_joint(ns, loc[1 + j], Zn[j]);
         for (j = 0; j < nf; ++j) {
-            PR_UNROLL
+            HPFC_UNROLL
             for (l = 0; l < NJ; ++l) ns->Z[j][l] = Zn[j][l];
         }
     }
 
     if (n == NJ) {
-        PR_UNROLL
+        HPFC_UNROLL
         for (j = 0; j < NJ; ++j) qdd[j] += dq[j];
     } else {
         for (j = 0; j < n; ++j) qdd[j] += dq[j];

@@ -1,39 +1,13 @@
 /* SVD and truncated pseudoinverse of hpfc (see hpfc/svd.h) by one-sided Jacobi
- * (Hestenes) rotations on the short side of the matrix: a k x n task with k <= n costs
- * rotations of k rows of length n, never an n x n problem. */
+ * (Hestenes) rotations (the kernel of jacobi.h) on the short side of the matrix: a k x n
+ * task with k <= n costs rotations of k rows of length n, never an n x n problem. */
 #include "hpfc/svd.h"
+
+#include "jacobi.h"
 
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
-
-/* Rows i, j count as orthogonal when |<wi,wj>| <= SVD_TOL ||wi|| ||wj||: a few ulps,
- * since a tighter test would chase the round-off of the dot product itself. */
-#define SVD_TOL 2.0e-15
-#define SVD_TOL2 (SVD_TOL * SVD_TOL)
-
-/* A row whose norm falls below SVD_NEGL ||A||_F is negligible: in any double-precision
- * SVD such a singular value is round-off (the backward error is ~eps ||A||). It is no
- * longer rotated, which would only chase noise for sweeps, and it ends as s = 0. */
-#define SVD_NEGL (8.0 * DBL_EPSILON)
-
-/* Squared row norm, with max|a_ij| scaled into [0.5, 1), at or below which a row is
- * zero whatever ||A||: it keeps every product in the rotation formulas normal. */
-#define SVD_ZERO2 1.0e-130
-
-/* Squared norms are updated by the exact-arithmetic formula and taken again from the
- * entries when one falls below this fraction of its largest value since the last
- * recomputation, so the update's cancellation never costs more than ~1e3 ulps. */
-#define SVD_REFRESH 1.0e-3
-
-/* Work rows are padded with zeros to multiples of 4 entries (4 independent lanes per
- * loop step, which compilers turn into vector operations). */
-#define SVD_PAD(x) (((x) + 3) & ~3)
-
-/* One work row: the first lw entries are a short-side vector being orthogonalised,
- * the next ones its row of the transposed rotation accumulator, so that one row
- * operation updates both and the accumulator never needs a transpose. */
-typedef double svd_row[2 * SVD_PAD(HPFC_MAT_MAX)];
 
 static void svd_clear(hpfc_svd *d)
 {
@@ -75,71 +49,10 @@ static int tol_ok(const hpfc_pinv_tol *tol)
            tol->atol <= DBL_MAX;
 }
 
-/* <x, y> over a length that is a multiple of 4 */
-static inline double dot4(const double *restrict x, const double *restrict y, int len)
-{
-    double g0 = 0.0, g1 = 0.0, g2 = 0.0, g3 = 0.0;
-    int p;
-    for (p = 0; p < len; p += 4) {
-        g0 += x[p] * y[p];
-        g1 += x[p + 1] * y[p + 1];
-        g2 += x[p + 2] * y[p + 2];
-        g3 += x[p + 3] * y[p + 3];
-    }
-    return (g0 + g2) + (g1 + g3);
-}
-
-/* Squared norm *n of a row after an update to value v: recomputed from the row when
- * the update may have cancelled, see SVD_REFRESH. */
-static inline void norm_update(const double *w, double v, double *n, double *ref, int lw)
-{
-    if (v < SVD_REFRESH * *ref) *ref = v = dot4(w, w, lw);
-    else if (v > *ref) *ref = v;
-    *n = v;
-}
-
-/* One Jacobi step on rows wi, wj with squared norms *ni, *nj over their first lw
- * entries; the rotation is applied to all len entries. Returns 1 if it rotated. */
-static int rotate_pair(double *restrict wi, double *restrict wj, double *ni, double *nj,
-                       double *ri, double *rj, int lw, int len, double zero2)
-{
-    double a = *ni, b = *nj, g, zeta, t, c, s;
-    int p;
-    if (a <= zero2 || b <= zero2) return 0;
-    g = dot4(wi, wj, lw);
-    if (g * g <= SVD_TOL2 * a * b) return 0;
-    /* Rutishauser's angle: the smaller root t = tan(theta), |theta| <= pi/4 */
-    zeta = (b - a) / (2.0 * g);
-    t = 1.0 / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
-    if (zeta < 0.0) t = -t;
-    c = 1.0 / sqrt(1.0 + t * t);
-    s = c * t;
-    /* all loads before the stores: the compiler need not prove wi and wj apart */
-    for (p = 0; p < len; p += 4) {
-        double x0 = wi[p], x1 = wi[p + 1], x2 = wi[p + 2], x3 = wi[p + 3];
-        double y0 = wj[p], y1 = wj[p + 1], y2 = wj[p + 2], y3 = wj[p + 3];
-        double u0 = c * x0 - s * y0, u1 = c * x1 - s * y1;
-        double u2 = c * x2 - s * y2, u3 = c * x3 - s * y3;
-        double v0 = s * x0 + c * y0, v1 = s * x1 + c * y1;
-        double v2 = s * x2 + c * y2, v3 = s * x3 + c * y3;
-        wi[p] = u0;
-        wi[p + 1] = u1;
-        wi[p + 2] = u2;
-        wi[p + 3] = u3;
-        wj[p] = v0;
-        wj[p + 1] = v1;
-        wj[p + 2] = v2;
-        wj[p + 3] = v3;
-    }
-    norm_update(wi, a - t * g, ni, ri, lw);
-    norm_update(wj, b + t * g, nj, rj, lw);
-    return 1;
-}
-
 /* Replaces each row flagged in zero[] (first L entries) by a unit vector orthogonal to
  * all unflagged rows, which must be orthonormal: Gram-Schmidt on the canonical vector
  * that keeps the largest residual, at least 1/L in square, twice for full accuracy. */
-static void complete_rows(double *const *wr, int *zero, int k, int L)
+static void complete_rows(jacobi_row *wr, int *zero, int k, int L)
 {
     int z, q, p, pass, best;
     for (z = 0; z < k; ++z) {
@@ -175,12 +88,11 @@ static void complete_rows(double *const *wr, int *zero, int k, int L)
 
 hpfc_status hpfc_svd_compute(const hpfc_mat *A, hpfc_svd *out)
 {
-    svd_row w[HPFC_MAT_MAX];
-    double *wr[HPFC_MAT_MAX];
+    jacobi_row w[HPFC_MAT_MAX];
     double nrm[HPFC_MAT_MAX], ref[HPFC_MAT_MAX], sv[HPFC_MAT_MAX];
     int zero[HPFC_MAT_MAX], perm[HPFC_MAT_MAX];
-    int m, n, k, L, lw, len, tall, i, j, p, e, sweep, converged, nzero;
-    double amax, scale, unscale, zero2, f2;
+    int m, n, k, L, lw, cw, tall, i, j, p, e, sweeps, nzero;
+    double amax, scale, unscale, f2, zero2;
     hpfc_mat *P, *D;
 
     if (out == NULL) return HPFC_E_NULL;
@@ -206,55 +118,40 @@ hpfc_status hpfc_svd_compute(const hpfc_mat *A, hpfc_svd *out)
             if (x > amax) amax = x;
         }
     /* An exact power-of-two scaling (no rounding) puts the entries near 1, so squared
-     * norms neither overflow nor underflow whatever the units of A. */
+     * norms neither overflow nor underflow whatever the units of A (jacobi.h asks for
+     * ||A||_F^2 in [2^-110, 2^60]: the clamp of e keeps it above 2^-108). */
     (void)frexp(amax, &e);
     if (e > 1020) e = 1020;
     if (e < -1020) e = -1020;
     scale = ldexp(1.0, -e);
     unscale = ldexp(1.0, e);
 
+    /* Row i: the i-th short-side vector (first lw entries, zero beyond L), then its row
+     * of the transposed rotation accumulator (cw entries from lw, e_i to begin with), so
+     * that one row operation updates both and the accumulator never needs a transpose. */
     tall = m > n;
     k = tall ? n : m;
     L = tall ? m : n;
-    /* the pads stay zero under rotations */
-    lw = SVD_PAD(L);
-    len = lw + SVD_PAD(k);
+    lw = JACOBI_PAD(L);
+    cw = JACOBI_PAD(k);
     f2 = 0.0;
     for (i = 0; i < k; ++i) {
-        double *wi = w[i];
+        double *wi = w[i], s2 = 0.0;
         if (tall)
             for (p = 0; p < L; ++p) wi[p] = A->a[p][i] * scale;
         else
             for (p = 0; p < L; ++p) wi[p] = A->a[i][p] * scale;
-        for (p = L; p < len; ++p) wi[p] = 0.0;
+        for (p = L; p < lw + cw; ++p) wi[p] = 0.0;
         wi[lw + i] = 1.0;
-        sv[i] = dot4(wi, wi, lw);
-        f2 += sv[i];
+        for (p = 0; p < L; ++p) s2 += wi[p] * wi[p];
+        nrm[i] = s2;
+        f2 += s2;
     }
-    /* Rows in order of decreasing norm (each keeps its accumulator row, so the order is
-     * free): the cyclic sweeps then need fewer rotations. */
-    for (i = 0; i < k; ++i) {
-        double x = sv[i];
-        for (j = i; j > 0 && nrm[j - 1] < x; --j) {
-            nrm[j] = nrm[j - 1];
-            wr[j] = wr[j - 1];
-        }
-        nrm[j] = x;
-        wr[j] = w[i];
-    }
+    zero2 = jacobi_zero2(f2);
+    jacobi_sort(w, nrm, k, lw + cw);
     for (i = 0; i < k; ++i) ref[i] = nrm[i];
-    zero2 = SVD_NEGL * SVD_NEGL * f2;
-    if (zero2 < SVD_ZERO2) zero2 = SVD_ZERO2;
-
-    converged = 0;
-    for (sweep = 0; sweep < HPFC_SVD_MAX_SWEEPS && !converged; ++sweep) {
-        int rotated = 0;
-        for (i = 0; i < k - 1; ++i)
-            for (j = i + 1; j < k; ++j)
-                rotated |= rotate_pair(wr[i], wr[j], &nrm[i], &nrm[j], &ref[i], &ref[j],
-                                       lw, len, zero2);
-        converged = !rotated;
-    }
+    sweeps = jacobi_sweeps(w, nrm, ref, k, zero2, lw, cw);
+    jacobi_values(w, nrm, k, zero2, lw, sv, perm);
 
     /* The rows are now orthogonal: row norms are the singular values and the
      * normalised rows the singular vectors of the long side. A row frozen as
@@ -263,25 +160,13 @@ hpfc_status hpfc_svd_compute(const hpfc_mat *A, hpfc_svd *out)
     for (i = 0; i < k; ++i) {
         zero[i] = nrm[i] <= zero2;
         if (zero[i]) {
-            sv[i] = 0.0;
             ++nzero;
         } else {
-            double *wi = wr[i], r = sqrt(dot4(wi, wi, lw)), inv = 1.0 / r;
-            sv[i] = r;
-            for (p = 0; p < L; ++p) wi[p] *= inv;
+            const double inv = 1.0 / sv[i];
+            for (p = 0; p < L; ++p) w[i][p] *= inv;
         }
     }
-    if (nzero > 0) complete_rows(wr, zero, k, L);
-
-    for (i = 0; i < k; ++i) perm[i] = i;
-    for (i = 0; i < k - 1; ++i) {
-        int best = i, tmp;
-        for (j = i + 1; j < k; ++j)
-            if (sv[perm[j]] > sv[perm[best]]) best = j;
-        tmp = perm[i];
-        perm[i] = perm[best];
-        perm[best] = tmp;
-    }
+    if (nzero > 0) complete_rows(w, zero, k, L);
 
     /* m <= n: rows of A were rotated, so the accumulator is U and the rows give V;
      * m > n: the same on A', with the roles of U and V exchanged. */
@@ -292,7 +177,7 @@ hpfc_status hpfc_svd_compute(const hpfc_mat *A, hpfc_svd *out)
     D->rows = L;
     D->cols = k;
     for (j = 0; j < k; ++j) {
-        const double *row = wr[perm[j]];
+        const double *row = w[perm[j]];
         out->s[j] = sv[perm[j]] * unscale;
         for (p = 0; p < L; ++p) D->a[p][j] = row[p];
         for (p = 0; p < k; ++p) P->a[p][j] = row[lw + p];
@@ -301,8 +186,8 @@ hpfc_status hpfc_svd_compute(const hpfc_mat *A, hpfc_svd *out)
     out->m = m;
     out->n = n;
     out->k = k;
-    out->sweeps = sweep;
-    return converged ? HPFC_OK : HPFC_E_NO_CONVERGENCE;
+    out->sweeps = sweeps < 0 ? HPFC_SVD_MAX_SWEEPS : sweeps;
+    return sweeps < 0 ? HPFC_E_NO_CONVERGENCE : HPFC_OK;
 }
 
 int hpfc_svd_rank(const hpfc_svd *d, const hpfc_pinv_tol *tol)
@@ -324,7 +209,7 @@ hpfc_status hpfc_pinv(const hpfc_mat *A, const hpfc_pinv_tol *tol, hpfc_mat *X,
     hpfc_svd local;
     /* assigned in two steps: only the address of local is taken here */
     hpfc_svd *sv = &local;
-    double xb[HPFC_MAT_MAX][SVD_PAD(HPFC_MAT_MAX)], u[SVD_PAD(HPFC_MAT_MAX)];
+    double xb[HPFC_MAT_MAX][JACOBI_PAD(HPFC_MAT_MAX)], u[JACOBI_PAD(HPFC_MAT_MAX)];
     hpfc_status st;
     int m, n, mp, r, i, j, q;
 
@@ -355,8 +240,8 @@ hpfc_status hpfc_pinv(const hpfc_mat *A, const hpfc_pinv_tol *tol, hpfc_mat *X,
     r = hpfc_svd_rank(sv, tol);
 
     /* X = sum over kept q of v_q (u_q / s_q)', built in rows padded to 4 lanes like the
-     * SVD's work rows; A is no longer read, so X may be A */
-    mp = SVD_PAD(m);
+     * Jacobi rows; A is no longer read, so X may be A */
+    mp = JACOBI_PAD(m);
     for (i = 0; i < n; ++i)
         for (j = 0; j < mp; ++j) xb[i][j] = 0.0;
     for (j = m; j < mp; ++j) u[j] = 0.0;
