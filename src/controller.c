@@ -7,6 +7,7 @@
 
 #include "commutation.h"
 #include "contact_machine.h"
+#include "finite.h"
 #include "limits_stage.h"
 #include "priority.h"
 
@@ -78,25 +79,11 @@ hpfc_status hpfc_init(hpfc_ctrl *c, const hpfc_chain *chain, const hpfc_params *
     return HPFC_OK;
 }
 
-/* z + 0 x_0 + .. + 0 x_{n-1}: NaN as soon as one x_i is NaN or infinite, z otherwise.
- * Summed without a branch per entry, the input checks cost a third of isfinite's. */
-static double finite_acc(double z, const double *x, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) z += 0.0 * x[i];
-    return z;
-}
-
-static int all_finite(const double *x, int n)
-{
-    return finite_acc(0.0, x, n) == 0.0;
-}
-
 hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6])
 {
     if (c == NULL || delta == NULL) return HPFC_E_NULL;
     if (!c->ready) return HPFC_E_NOT_INIT;
-    if (!all_finite(delta, 6)) return HPFC_E_NONFINITE;
+    if (!hpfc_all_finite(delta, 6)) return HPFC_E_NONFINITE;
     if (c->state.started) {
         int i;
         for (i = 0; i < 6; ++i) c->state.F_filt[i] += delta[i];
@@ -128,13 +115,13 @@ static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
     const int n = c->chain.n;
     int i;
     double z = 0.0 * in->dt;
-    z = finite_acc(z, in->q, n);
-    z = finite_acc(z, in->qd, n);
-    z = finite_acc(z, in->wrench, 6);
-    z = finite_acc(z, in->ref.pose.p, 3);
-    for (i = 0; i < 3; ++i) z = finite_acc(z, in->ref.pose.R[i], 3);
-    if (in->ref.flags & HPFC_REF_HAS_TWIST) z = finite_acc(z, in->ref.twist, 6);
-    if (in->ref.flags & HPFC_REF_HAS_ACCEL) z = finite_acc(z, in->ref.accel, 6);
+    z = hpfc_finite_acc(z, in->q, n);
+    z = hpfc_finite_acc(z, in->qd, n);
+    z = hpfc_finite_acc(z, in->wrench, 6);
+    z = hpfc_finite_acc(z, in->ref.pose.p, 3);
+    for (i = 0; i < 3; ++i) z = hpfc_finite_acc(z, in->ref.pose.R[i], 3);
+    if (in->ref.flags & HPFC_REF_HAS_TWIST) z = hpfc_finite_acc(z, in->ref.twist, 6);
+    if (in->ref.flags & HPFC_REF_HAS_ACCEL) z = hpfc_finite_acc(z, in->ref.accel, 6);
     if (!(z == 0.0)) return HPFC_E_NONFINITE;
     /* Negated comparisons: a NaN written into the limits or the margins fails them. */
     if (!(in->dt >= p->dt_min_ratio * p->Ts && in->dt <= p->dt_max_ratio * p->Ts))
@@ -357,16 +344,16 @@ static double residual(const hpfc_mat *A, const double *b, const double *x)
 static int level1_finite(const hpfc_output *o, const double F[6], const double dF[6],
                          const double dref[6], const double ddref[6], const double *b, int rows)
 {
-    double z = finite_acc(0.0, F, 6);
-    z = finite_acc(z, dF, 6);
-    z = finite_acc(z, dref, 6);
-    z = finite_acc(z, ddref, 6);
-    z = finite_acc(z, o->sigma_eq, 3);
-    z = finite_acc(z, o->dsigma_eq, 3);
-    z = finite_acc(z, o->phi_eq, 3);
-    z = finite_acc(z, o->s_eq, 3);
+    double z = hpfc_finite_acc(0.0, F, 6);
+    z = hpfc_finite_acc(z, dF, 6);
+    z = hpfc_finite_acc(z, dref, 6);
+    z = hpfc_finite_acc(z, ddref, 6);
+    z = hpfc_finite_acc(z, o->sigma_eq, 3);
+    z = hpfc_finite_acc(z, o->dsigma_eq, 3);
+    z = hpfc_finite_acc(z, o->phi_eq, 3);
+    z = hpfc_finite_acc(z, o->s_eq, 3);
     z += 0.0 * o->sigma_in + 0.0 * o->phi_in;
-    z = finite_acc(z, b, rows);
+    z = hpfc_finite_acc(z, b, rows);
     return z == 0.0;
 }
 
@@ -487,7 +474,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 
     /* Lines 11-12 and 17-18: level 2. */
     rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
-    if (!(finite_acc(finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
+    if (!(hpfc_finite_acc(hpfc_finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
         return refuse(c, out, HPFC_E_RANGE);
     if (rows2 > 0) {
         st = hpfc_level_add(&ns, &w->A, w->b, &tol, qdd, &w->svd, &out->rank2,
@@ -521,7 +508,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
                      (const double(*)[HPFC_MAX_DOF])share, qdd, out->alpha, &out->limit_flags);
     /* Validated parameters and checked inputs keep this finite; should anything still
      * overflow, the joints see zero and the state stays as it was. */
-    if (!all_finite(qdd, n)) return refuse(c, out, HPFC_E_RANGE);
+    if (!hpfc_all_finite(qdd, n)) return refuse(c, out, HPFC_E_RANGE);
     commit(s, in, F, dref);
     if (out->limit_flags & (HPFC_LIM_LEVEL1 | HPFC_LIM_TCP_LEVEL1)) return finish(out, HPFC_E_LIMIT);
     for (i = 0; i < n; ++i) out->qdd_c[i] = qdd[i];

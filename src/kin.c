@@ -8,6 +8,8 @@
  * a zero. */
 #include "hpfc/kin.h"
 
+#include "finite.h"
+
 #include <math.h>
 #include <stddef.h>
 
@@ -28,11 +30,6 @@
 
 /* Tolerance on R'R = I and det R = 1 for the fixed rotations of a chain. */
 #define HPFC_KIN_ORTHO_TOL 1e-9
-
-static int finite3(const double v[3])
-{
-    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
-}
 
 /* 1 when T is finite and T.R is a proper rotation to HPFC_KIN_ORTHO_TOL. */
 static int pose_is_proper(const hpfc_pose *T)
@@ -88,24 +85,25 @@ static int rot_equal(const hpfc_pose *A, const hpfc_pose *B)
 static int joint_is_valid(const hpfc_joint *j)
 {
     double n2;
-    if (!finite3(j->xyz) || !finite3(j->rpy) || !finite3(j->axis)) {
+    if (!hpfc_all_finite(j->xyz, 3) || !hpfc_all_finite(j->rpy, 3)
+        || !hpfc_all_finite(j->axis, 3)) {
         return 0;
     }
     n2 = j->axis[0] * j->axis[0] + j->axis[1] * j->axis[1] + j->axis[2] * j->axis[2];
-    if (!(n2 > 1e-24) || !isfinite(n2)) {
+    if (!(n2 > 1e-24) || !hpfc_is_finite(n2)) {
         return 0;
     }
     /* Written so that NaN fails every test. */
-    if (!(isfinite(j->lower) && isfinite(j->upper) && j->lower < j->upper)) {
+    if (!(hpfc_is_finite(j->lower) && hpfc_is_finite(j->upper) && j->lower < j->upper)) {
         return 0;
     }
-    if (!(isfinite(j->vel_max) && j->vel_max > 0.0)) {
+    if (!(hpfc_is_finite(j->vel_max) && j->vel_max > 0.0)) {
         return 0;
     }
-    if (!(isfinite(j->acc_max) && j->acc_max >= 0.0)) {
+    if (!(hpfc_is_finite(j->acc_max) && j->acc_max >= 0.0)) {
         return 0;
     }
-    if (!(isfinite(j->effort_max) && j->effort_max > 0.0)) {
+    if (!(hpfc_is_finite(j->effort_max) && j->effort_max > 0.0)) {
         return 0;
     }
     return 1;
@@ -468,17 +466,14 @@ static void chain_frames(const hpfc_chain *restrict c, const double *restrict q,
 
 static hpfc_status check_args(const hpfc_chain *c, const double *q, const void *out)
 {
-    int i;
     if (c == NULL || q == NULL || out == NULL) {
         return HPFC_E_NULL;
     }
     if (c->ready != 1 || c->n < 1 || c->n > HPFC_MAX_DOF) {
         return HPFC_E_NOT_INIT;
     }
-    for (i = 0; i < c->n; ++i) {
-        if (!isfinite(q[i])) {
-            return HPFC_E_NONFINITE;
-        }
+    if (!hpfc_all_finite(q, c->n)) {
+        return HPFC_E_NONFINITE;
     }
     return HPFC_OK;
 }

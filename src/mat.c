@@ -3,7 +3,8 @@
  * past the fixed storage; results touch only the used block of the output. */
 #include "hpfc/mat.h"
 
-#include <float.h>
+#include "finite.h"
+
 #include <math.h>
 #include <stddef.h>
 
@@ -90,12 +91,11 @@ hpfc_status hpfc_mat_vec(const hpfc_mat *A, const double *x, double *y)
 
 int hpfc_mat_is_finite(const hpfc_mat *A)
 {
-    int i, j;
+    double z = 0.0;
+    int i;
     if (A == NULL || !mat_ok(A)) return 0;
-    for (i = 0; i < A->rows; ++i)
-        for (j = 0; j < A->cols; ++j)
-            if (!(fabs(A->a[i][j]) <= DBL_MAX)) return 0; /* false for NaN too */
-    return 1;
+    for (i = 0; i < A->rows; ++i) z = hpfc_finite_acc(z, A->a[i], A->cols);
+    return z == 0.0;
 }
 
 double hpfc_mat_max_abs(const hpfc_mat *A)

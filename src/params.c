@@ -4,6 +4,8 @@
 
 #include "hpfc/robots.h"
 
+#include "finite.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -88,7 +90,7 @@ void hpfc_params_default(hpfc_params *p)
         }                                    \
     } while (0)
 
-static int fin(double x) { return isfinite(x) != 0; }
+static int fin(double x) { return hpfc_is_finite(x); }
 static int pos_fin(double x) { return fin(x) && x > 0.0; }
 static int nonneg_fin(double x) { return fin(x) && x >= 0.0; }
 /* A gain, or a gain the step forms as a product of fields, at most HPFC_GAIN_MAX:

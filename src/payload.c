@@ -9,6 +9,8 @@
 
 #include "hpfc/svd.h"
 
+#include "finite.h"
+
 static void cross(const double a[3], const double b[3], double c[3])
 {
     c[0] = a[1] * b[2] - a[2] * b[1];
@@ -23,14 +25,6 @@ void hpfc_payload_weight(const hpfc_payload *p, const double g_s[3], double w[6]
     cross(p->com, w, &w[3]);
 }
 
-static int finite_n(const double *x, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i)
-        if (!isfinite(x[i])) return 0;
-    return 1;
-}
-
 hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
                                     const double raw[6], double out[6])
 {
@@ -38,8 +32,8 @@ hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
     int i;
     if (!p || !g_s || !raw || !out) return HPFC_E_NULL;
     /* checked before out is written: out may be raw */
-    if (!finite_n(g_s, 3) || !finite_n(raw, 6) || !finite_n(p->bias, 6) || !finite_n(p->com, 3) ||
-        !isfinite(p->mass)) {
+    if (!hpfc_all_finite(g_s, 3) || !hpfc_all_finite(raw, 6) || !hpfc_all_finite(p->bias, 6) ||
+        !hpfc_all_finite(p->com, 3) || !hpfc_is_finite(p->mass)) {
         for (i = 0; i < 6; ++i) out[i] = 0.0;
         return HPFC_E_NONFINITE;
     }
@@ -56,7 +50,7 @@ hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
     hpfc_payload_weight(p, g_s, w);
     for (i = 0; i < 6; ++i) w[i] = raw[i] - p->bias[i] - w[i];
     /* a reading near DBL_MAX minus a negative bias still overflows */
-    if (!finite_n(w, 6)) {
+    if (!hpfc_all_finite(w, 6)) {
         for (i = 0; i < 6; ++i) out[i] = 0.0;
         return HPFC_E_RANGE;
     }
@@ -72,7 +66,7 @@ hpfc_status hpfc_payload_gravity_in_sensor(const hpfc_chain *c, const double *q,
     hpfc_status st;
     int i;
     if (!c || !q || !g_base || !g_s) return HPFC_E_NULL;
-    if (!finite_n(g_base, 3)) return HPFC_E_NONFINITE;
+    if (!hpfc_all_finite(g_base, 3)) return HPFC_E_NONFINITE;
     st = hpfc_kin_eval(c, q, &k);
     if (st != HPFC_OK) return st;
     hpfc_pose_mul(&k.flange, &c->sensor, &S);
@@ -107,7 +101,7 @@ hpfc_status hpfc_payload_ident_add(hpfc_payload_ident *id, const double g_s[3],
     double rf[3][4], rt[3][6];
     int r, i, j;
     if (!id || !g_s || !raw) return HPFC_E_NULL;
-    if (!finite_n(g_s, 3) || !finite_n(raw, 6)) return HPFC_E_NONFINITE;
+    if (!hpfc_all_finite(g_s, 3) || !hpfc_all_finite(raw, 6)) return HPFC_E_NONFINITE;
     /* F_r = b_F,r + g_r m */
     memset(rf, 0, sizeof rf);
     for (r = 0; r < 3; ++r) {

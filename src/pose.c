@@ -3,6 +3,8 @@
  * used for orientation errors. No allocation, no loops beyond fixed 3x3 sizes. */
 #include "hpfc/pose.h"
 
+#include "finite.h"
+
 #include <math.h>
 #include <stddef.h>
 
@@ -47,10 +49,8 @@ hpfc_status hpfc_pose_from_xyz_rpy(const double xyz[3], const double rpy[3], hpf
     if (xyz == NULL || rpy == NULL || T == NULL) {
         return HPFC_E_NULL;
     }
-    for (i = 0; i < 3; ++i) {
-        if (!isfinite(xyz[i]) || !isfinite(rpy[i])) {
-            return HPFC_E_NONFINITE;
-        }
+    if (!hpfc_all_finite(xyz, 3) || !hpfc_all_finite(rpy, 3)) {
+        return HPFC_E_NONFINITE;
     }
     hpfc_rot_rpy(rpy, T->R);
     for (i = 0; i < 3; ++i) {
@@ -194,21 +194,16 @@ void hpfc_rot_log(const double R[3][3], double w[3])
 
 int hpfc_pose_is_finite(const hpfc_pose *T)
 {
-    int i, j;
+    double z;
+    int i;
     if (T == NULL) {
         return 0;
     }
+    z = hpfc_finite_acc(0.0, T->p, 3);
     for (i = 0; i < 3; ++i) {
-        if (!isfinite(T->p[i])) {
-            return 0;
-        }
-        for (j = 0; j < 3; ++j) {
-            if (!isfinite(T->R[i][j])) {
-                return 0;
-            }
-        }
+        z = hpfc_finite_acc(z, T->R[i], 3);
     }
-    return 1;
+    return z == 0.0;
 }
 
 /* |x| <= tol, false for a NaN */

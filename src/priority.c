@@ -22,6 +22,7 @@
  * the arithmetic it skips. */
 #include "priority.h"
 
+#include "finite.h"
 #include "jacobi.h"
 
 #include <float.h>
@@ -283,16 +284,6 @@ static void apply_g_all(double (*loc)[NL], int nf, const double X[][NL], const d
     }
 }
 
-/* 1 when every used entry of A is finite */
-static int all_finite(const hpfc_mat *A)
-{
-    double chk = 0.0;
-    int i, j;
-    for (i = 0; i < A->rows; ++i)
-        for (j = 0; j < A->cols; ++j) chk += 0.0 * A->a[i][j]; /* NaN on NaN or Inf */
-    return chk == 0.0;
-}
-
 /* 1 when the exact rule is certain to keep all p singular values of a wide level's
  * triangle T = L (lower, T[i][j] = Kc[j][i]) without computing them. With W = T^-1,
  * s_min >= 1 / ||W||_F and s_max <= ||T||_F = sqrt(fc), so every s_i > max(rtol s_max,
@@ -396,7 +387,8 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     svd_ws->U.rows = svd_ws->U.cols = 0;
     svd_ws->V.rows = svd_ws->V.cols = 0;
     for (i = 0; i < HPFC_MAT_MAX; ++i) svd_ws->s[i] = 0.0;
-    if (f == 0) return all_finite(A) ? HPFC_OK : HPFC_E_NONFINITE; /* nothing left: rank 0 */
+    if (f == 0) /* nothing left: rank 0 */
+        return hpfc_mat_is_finite(A) ? HPFC_OK : HPFC_E_NONFINITE;
 
     if (n == NJ) {
         for (i = 0; i < m; ++i) ar[i] = A->a[i];
@@ -448,11 +440,11 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
          * Inf in A) */
         double amax = 0.0;
         int e;
-        if (!all_finite(A)) return HPFC_E_NONFINITE;
+        if (!hpfc_mat_is_finite(A)) return HPFC_E_NONFINITE;
         for (i = 0; i < p; ++i)
             for (l = 0; l < NL; ++l)
                 if (fabs(X[i][l]) > amax) amax = fabs(X[i][l]);
-        if (!(amax <= DBL_MAX)) return HPFC_E_NONFINITE; /* C itself overflowed */
+        if (!hpfc_is_finite(amax)) return HPFC_E_NONFINITE; /* C itself overflowed */
         if (amax == 0.0) amax = 1.0;                    /* C = 0: nothing to scale */
         (void)frexp(amax, &e);
         unscale = ldexp(1.0, e);

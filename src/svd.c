@@ -3,6 +3,7 @@
  * task with k <= n costs rotations of k rows of length n, never an n x n problem. */
 #include "hpfc/svd.h"
 
+#include "finite.h"
 #include "jacobi.h"
 
 #include <float.h>
@@ -107,16 +108,12 @@ hpfc_status hpfc_svd_compute(const hpfc_mat *A, hpfc_svd *out)
         return HPFC_E_DIM;
     }
 
-    amax = 0.0;
-    for (i = 0; i < m; ++i)
-        for (j = 0; j < n; ++j) {
-            double x = fabs(A->a[i][j]);
-            if (!(x <= DBL_MAX)) {
-                svd_set_zero(out, m, n);
-                return HPFC_E_NONFINITE;
-            }
-            if (x > amax) amax = x;
-        }
+    /* NaN for a NaN in A, infinite for an infinity */
+    amax = hpfc_mat_max_abs(A);
+    if (!hpfc_is_finite(amax)) {
+        svd_set_zero(out, m, n);
+        return HPFC_E_NONFINITE;
+    }
     /* An exact power-of-two scaling (no rounding) puts the entries near 1, so squared
      * norms neither overflow nor underflow whatever the units of A (jacobi.h asks for
      * ||A||_F^2 in [2^-110, 2^60]: the clamp of e keeps it above 2^-108). */

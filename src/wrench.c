@@ -3,6 +3,8 @@
  * filter. */
 #include "hpfc/wrench.h"
 
+#include "finite.h"
+
 #include <math.h>
 #include <stddef.h>
 
@@ -25,18 +27,15 @@ hpfc_status hpfc_sensor_mount_from_chain(const hpfc_chain *c, hpfc_sensor_mount 
 hpfc_status hpfc_wrench_to_tcp(const hpfc_sensor_mount *m, const double raw[6],
                                double out[6])
 {
-    double F[3], T[3];
-    int i, j;
+    double F[3], T[3], z;
+    int i;
     if (m == NULL || raw == NULL || out == NULL) return HPFC_E_NULL;
     /* Every error return leaves out all zero: clear it before the first check. */
     for (i = 0; i < 6; ++i) out[i] = 0.0;
-    for (i = 0; i < 6; ++i)
-        if (!isfinite(raw[i]) || !isfinite(m->bias[i])) return HPFC_E_NONFINITE;
-    for (i = 0; i < 3; ++i) {
-        if (!isfinite(m->r_s[i])) return HPFC_E_NONFINITE;
-        for (j = 0; j < 3; ++j)
-            if (!isfinite(m->R_ts[i][j])) return HPFC_E_NONFINITE;
-    }
+    z = hpfc_finite_acc(hpfc_finite_acc(0.0, raw, 6), m->bias, 6);
+    z = hpfc_finite_acc(z, m->r_s, 3);
+    for (i = 0; i < 3; ++i) z = hpfc_finite_acc(z, m->R_ts[i], 3);
+    if (!(z == 0.0)) return HPFC_E_NONFINITE;
     if (!(m->sign == 1.0 || m->sign == -1.0)) return HPFC_E_RANGE;
     /* A mirrored or sheared R_ts would turn a push into a pull on some axis. */
     if (!hpfc_rot_is_proper((const double(*)[3])m->R_ts, HPFC_MOUNT_ROT_TOL)) return HPFC_E_RANGE;
@@ -54,11 +53,10 @@ hpfc_status hpfc_wrench_to_tcp(const hpfc_sensor_mount *m, const double raw[6],
     }
     /* Finite inputs can still overflow (a reading near DBL_MAX minus a negative bias,
      * a huge lever): an infinite wrench is no measurement. */
-    for (i = 0; i < 6; ++i)
-        if (!isfinite(out[i])) {
-            for (j = 0; j < 6; ++j) out[j] = 0.0;
-            return HPFC_E_RANGE;
-        }
+    if (!hpfc_all_finite(out, 6)) {
+        for (i = 0; i < 6; ++i) out[i] = 0.0;
+        return HPFC_E_RANGE;
+    }
     return HPFC_OK;
 }
 
