@@ -91,10 +91,6 @@ hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6])
     return HPFC_OK;
 }
 
-/* A reference orientation that is not a rotation (a reflection is orthonormal too)
- * would make the orientation error meaningless. */
-#define REF_ROT_TOL 1e-6
-
 /* What a caller could have overwritten in c since hpfc_init and that indexes arrays or
  * bounds the input checks: cheap enough for every period. Comparisons are written so
  * that a NaN fails them. */
@@ -132,7 +128,9 @@ static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
             return HPFC_E_RANGE;
         if (!(fabs(in->qd[i]) <= p->qd_ratio * jt->vel_max)) return HPFC_E_RANGE;
     }
-    if (!hpfc_rot_is_proper((const double(*)[3])in->ref.pose.R, REF_ROT_TOL))
+    /* A reference orientation that is not a rotation (a reflection is orthonormal too)
+     * would make the orientation error meaningless. */
+    if (!hpfc_rot_is_proper((const double(*)[3])in->ref.pose.R, HPFC_ROT_TOL))
         return HPFC_E_RANGE;
     return HPFC_OK;
 }

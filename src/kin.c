@@ -28,14 +28,10 @@
 #define KIN_UNROLL
 #endif
 
-/* Tolerance on R'R = I and det R = 1 for the fixed rotations of a chain. */
-#define HPFC_KIN_ORTHO_TOL 1e-9
-
-/* 1 when T is finite and T.R is a proper rotation to HPFC_KIN_ORTHO_TOL. */
+/* 1 when T is finite and T.R is a proper rotation to HPFC_ROT_TOL. */
 static int pose_is_proper(const hpfc_pose *T)
 {
-    return hpfc_pose_is_finite(T) && hpfc_rot_is_proper((const double(*)[3])T->R,
-                                                        HPFC_KIN_ORTHO_TOL);
+    return hpfc_pose_is_finite(T) && hpfc_rot_is_proper((const double(*)[3])T->R, HPFC_ROT_TOL);
 }
 
 /* 1 when row and column k of T.R are exactly e_k (T.R rotates about axis k). */

@@ -38,7 +38,7 @@ hpfc_status hpfc_wrench_to_tcp(const hpfc_sensor_mount *m, const double raw[6],
     if (!(z == 0.0)) return HPFC_E_NONFINITE;
     if (!(m->sign == 1.0 || m->sign == -1.0)) return HPFC_E_RANGE;
     /* A mirrored or sheared R_ts would turn a push into a pull on some axis. */
-    if (!hpfc_rot_is_proper((const double(*)[3])m->R_ts, HPFC_MOUNT_ROT_TOL)) return HPFC_E_RANGE;
+    if (!hpfc_rot_is_proper((const double(*)[3])m->R_ts, HPFC_ROT_TOL)) return HPFC_E_RANGE;
     for (i = 0; i < 3; ++i) {
         F[i] = m->sign * (raw[i] - m->bias[i]);
         T[i] = m->sign * (raw[3 + i] - m->bias[3 + i]);

@@ -38,6 +38,14 @@ int hpfc_pose_is_finite(const hpfc_pose *T);
  *  |det R - 1| <= tol. A reflection (det -1) is orthonormal but is not a rotation. */
 int hpfc_rot_is_proper(const double R[3][3], double tol);
 
+/** The tolerance the library gives hpfc_rot_is_proper wherever it checks a rotation:
+ *  the chain's fixed rotations (hpfc_chain_init), the reference orientation
+ *  (hpfc_step) and the sensor mount (hpfc_wrench_to_tcp). A rotation from URDF rpy
+ *  angles or from a caller's own products is orthonormal to about 1e-15; 1e-6 still
+ *  takes one whose entries were rounded to seven digits, and refuses a shear, a scale
+ *  or a reflection that nobody meant as a rotation. */
+#define HPFC_ROT_TOL 1e-6
+
 #ifdef __cplusplus
 }
 #endif

@@ -20,9 +20,6 @@ typedef struct {
                               the sensor, i.e. minus the environment's load */
 } hpfc_sensor_mount;
 
-/** Tolerance on R_ts being a proper rotation (R'R = I, det +1), entry by entry. */
-#define HPFC_MOUNT_ROT_TOL 1e-6
-
 /** Mount from a chain's fixed sensor -> TCP transform; bias zero, sign -1. */
 hpfc_status hpfc_sensor_mount_from_chain(const hpfc_chain *c, hpfc_sensor_mount *m);
 
@@ -30,7 +27,7 @@ hpfc_status hpfc_sensor_mount_from_chain(const hpfc_chain *c, hpfc_sensor_mount 
  *  F_s = sign (raw_F - bias_F), T_s = sign (raw_T - bias_T), then the moment is carried
  *  to the TCP, T_tcp = T_s - r x F_s, and both are rotated into the TCP frame.
  *  HPFC_E_NONFINITE on NaN/Inf in raw or in the mount; HPFC_E_RANGE when sign is not
- *  +-1, R_ts is not a proper rotation (HPFC_MOUNT_ROT_TOL), or finite inputs give a
+ *  +-1, R_ts is not a proper rotation (to HPFC_ROT_TOL), or finite inputs give a
  *  non-finite wrench. out is all zero on every error. */
 hpfc_status hpfc_wrench_to_tcp(const hpfc_sensor_mount *m, const double raw[6],
                                double out[6]);

@@ -606,7 +606,7 @@ static void test_chain_validation(void **state)
     MUTATE(c.n = -1);
     MUTATE(c.n = HPFC_MAX_DOF + 1);
     MUTATE(c.tcp.R[0][0] = 1.001);                         /* not orthonormal */
-    MUTATE(c.tcp.R[0][1] = 1e-6);                          /* slightly sheared */
+    MUTATE(c.tcp.R[0][1] = 2.0 * HPFC_ROT_TOL);            /* sheared beyond the tolerance */
     MUTATE(c.tcp.R[2][2] = -1.0);                          /* reflection, det -1 */
     MUTATE(c.tcp.p[1] = NAN);
     MUTATE(c.sensor.R[1][1] = 0.5);
@@ -615,9 +615,13 @@ static void test_chain_validation(void **state)
     MUTATE(c.base.R[0][0] = 0.0; c.base.R[0][1] = 1.0; c.base.R[1][0] = 1.0;
            c.base.R[1][1] = 0.0); /* swap of x and y: det -1 */
 #undef MUTATE
-    /* A tiny round-off departure (1e-12) is accepted. */
+    /* A tiny round-off departure (1e-12) is accepted, and so is one within the library's
+     * one rotation tolerance (chain, reference and sensor mount alike). */
     c = good;
     c.tcp.R[0][1] = 1e-12;
+    assert_int_equal(hpfc_chain_init(&c), HPFC_OK);
+    c = good;
+    c.base.R[1][0] = 0.5 * HPFC_ROT_TOL;
     assert_int_equal(hpfc_chain_init(&c), HPFC_OK);
     /* Non-unit axis accepted and normalised. */
     c = good;
