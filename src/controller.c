@@ -8,6 +8,7 @@
 #include "commutation.h"
 #include "contact_machine.h"
 #include "finite.h"
+#include "kin_stage.h"
 #include "limits_stage.h"
 #include "priority.h"
 
@@ -91,13 +92,15 @@ hpfc_status hpfc_shift_wrench(hpfc_ctrl *c, const double delta[6])
     return HPFC_OK;
 }
 
-/* What a caller could have overwritten in c since hpfc_init and that indexes arrays or
- * bounds the input checks: cheap enough for every period. Comparisons are written so
- * that a NaN fails them. */
+/* What a caller could have overwritten in c since hpfc_init and that indexes arrays,
+ * bounds the input checks or feeds the kinematics (the chain's description, whose
+ * derived transforms would otherwise be used stale): cheap enough for every period.
+ * Comparisons are written so that a NaN fails them. */
 static hpfc_status check_ctx(const hpfc_ctrl *c)
 {
     const hpfc_params *p = &c->params;
-    if (c->chain.n < 1 || c->chain.n > HPFC_MAX_DOF || !c->chain.ready) return HPFC_E_CHAIN;
+    if (c->chain.n < 1 || c->chain.n > HPFC_MAX_DOF || !hpfc_chain_is_current(&c->chain))
+        return HPFC_E_CHAIN;
     if (!(p->Ts >= HPFC_TS_MIN && p->Ts <= HPFC_TS_MAX) ||
         !(p->dt_min_ratio > 0.0 && p->dt_min_ratio <= 1.0) ||
         !(p->dt_max_ratio >= 1.0 && p->dt_max_ratio < HPFC_DT_RATIO_MAX))
@@ -428,9 +431,8 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     filter_wrench(s, p, in, F, dF);
     for (i = 0; i < 6; ++i) out->wrench_f[i] = F[i];
 
-    /* Lines 2-3. */
-    st = hpfc_kin_eval(&c->chain, in->q, &w->kin);
-    if (st != HPFC_OK) return finish(out, st);
+    /* Lines 2-3: the chain is current and q finite (checked above). */
+    hpfc_kin_stage(&c->chain, in->q, &w->kin);
     out->tcp = w->kin.tcp;
 
     /* Lines 4-5. */

@@ -9,9 +9,12 @@
 #include "hpfc/kin.h"
 
 #include "finite.h"
+#include "kin_stage.h"
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
 
 /* The per-joint helpers below are small pieces of one joint step; GCC's -O2 heuristics
  * would leave several out of line (a call, and every pose passed through memory). */
@@ -24,8 +27,10 @@
  * arithmetic (as in priority.c). */
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
 #define KIN_UNROLL _Pragma("GCC unroll 3")
+#define KIN_UNROLL_ALL _Pragma("GCC unroll 16")
 #else
 #define KIN_UNROLL
+#define KIN_UNROLL_ALL
 #endif
 
 /* 1 when T is finite and T.R is a proper rotation to HPFC_ROT_TOL. */
@@ -76,6 +81,71 @@ static int rot_equal(const hpfc_pose *A, const hpfc_pose *B)
         }
     }
     return 1;
+}
+
+/* The fingerprint of the description the cache is made from: every joint's xyz, rpy
+ * and axis (9 doubles from the joint's start), the four fixed poses (12 doubles each)
+ * and n, folded by XOR of their bit patterns into 9 lanes, field f of joint i into lane
+ * (f + i) mod 9, entry e of pose k into lane (e + k) mod 9, and the lanes rotated apart
+ * at the end. One instruction per double: hpfc_step checks it every period. The lanes
+ * make it see exchanges too: two components of one vector or rotation, or two joints,
+ * never share a lane, where a plain XOR of all fields would find no swap at all. Joints
+ * beyond n count too (a fixed-length fold unrolls completely). */
+#define FP_LANES 9
+HPFC_STATIC_ASSERT(offsetof(hpfc_joint, rpy) == 3 * sizeof(double), joint_rpy_after_xyz);
+HPFC_STATIC_ASSERT(offsetof(hpfc_joint, axis) == 6 * sizeof(double), joint_axis_after_rpy);
+HPFC_STATIC_ASSERT(sizeof(hpfc_pose) == 12 * sizeof(double), pose_is_12_doubles);
+
+/* The bit pattern of the k-th double from b (memcpy: no aliasing question; one load). */
+static inline uint64_t word_at(const unsigned char *b, int k)
+{
+    uint64_t u;
+    memcpy(&u, b + (size_t)k * sizeof u, sizeof u);
+    return u;
+}
+
+static inline uint64_t rotl64(uint64_t x, int r)
+{
+    return (x << r) | (x >> ((64 - r) & 63));
+}
+
+static uint64_t chain_fingerprint(const hpfc_chain *c)
+{
+    const hpfc_pose *fixed[4];
+    uint64_t lane[FP_LANES], fp;
+    int i, k;
+    fixed[0] = &c->base;
+    fixed[1] = &c->flange;
+    fixed[2] = &c->sensor;
+    fixed[3] = &c->tcp;
+    for (k = 0; k < FP_LANES; ++k) {
+        lane[k] = 0;
+    }
+    KIN_UNROLL_ALL
+    for (i = 0; i < HPFC_MAX_DOF; ++i) {
+        KIN_UNROLL_ALL
+        for (k = 0; k < 9; ++k) {
+            lane[(k + i) % FP_LANES] ^= word_at((const unsigned char *)&c->joint[i], k);
+        }
+    }
+    KIN_UNROLL_ALL
+    for (i = 0; i < 4; ++i) {
+        KIN_UNROLL_ALL
+        for (k = 0; k < 12; ++k) {
+            lane[(k + i) % FP_LANES] ^= word_at((const unsigned char *)fixed[i], k);
+        }
+    }
+    fp = (uint64_t)(unsigned)c->n;
+    KIN_UNROLL_ALL
+    for (k = 0; k < FP_LANES; ++k) {
+        fp ^= rotl64(lane[k], 7 * k);
+    }
+    return fp;
+}
+
+int hpfc_chain_is_current(const hpfc_chain *c)
+{
+    return c != NULL && c->ready == 1 && chain_fingerprint(c) == c->fingerprint;
 }
 
 static int joint_is_valid(const hpfc_joint *j)
@@ -153,6 +223,8 @@ hpfc_status hpfc_chain_init(hpfc_chain *c)
     c->flange_kind = rot_kind(&c->flange);
     c->tcp_kind = rot_equal(&c->flange_to_tcp, &c->flange) ? HPFC_ROT_SAME
                                                             : rot_kind(&c->flange_to_tcp);
+    /* after the normalisation of the axes: the description as it now stands */
+    c->fingerprint = chain_fingerprint(c);
     c->ready = 1;
     return HPFC_OK;
 }
@@ -468,6 +540,9 @@ static hpfc_status check_args(const hpfc_chain *c, const double *q, const void *
     if (c->ready != 1 || c->n < 1 || c->n > HPFC_MAX_DOF) {
         return HPFC_E_NOT_INIT;
     }
+    if (!hpfc_chain_is_current(c)) {
+        return HPFC_E_CHAIN;
+    }
     if (!hpfc_all_finite(q, c->n)) {
         return HPFC_E_NONFINITE;
     }
@@ -477,10 +552,16 @@ static hpfc_status check_args(const hpfc_chain *c, const double *q, const void *
 hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out)
 {
     hpfc_status st = check_args(c, q, out);
-    int n, i, r;
     if (st != HPFC_OK) {
         return st;
     }
+    hpfc_kin_stage(c, q, out);
+    return HPFC_OK;
+}
+
+void hpfc_kin_stage(const hpfc_chain *c, const double *q, hpfc_kin *out)
+{
+    int n, i, r;
     n = c->n;
     out->n = n;
     chain_frames(c, q, out->frame);
@@ -547,7 +628,6 @@ hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out)
             out->Jn[r][i] = 0.0;
         }
     }
-    return HPFC_OK;
 }
 
 hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp)

@@ -111,7 +111,10 @@ typedef struct {
     double b[HPFC_MAT_MAX];        /**< level 2's right-hand side */
 } hpfc_work;
 
-/** One controller: arm, parameters, state and scratch, all caller-owned. */
+/** One controller: arm, parameters, state and scratch, all caller-owned. A chain edited
+ *  here after hpfc_init is refused by hpfc_step until hpfc_chain_init(&c->chain) runs
+ *  (then hpfc_set_params(c, &c->params, ...) if the joint limits changed, so that the
+ *  parameters are checked against them again), or hpfc_init again. */
 typedef struct {
     hpfc_chain chain;
     hpfc_params params;
@@ -152,7 +155,11 @@ hpfc_status hpfc_mode_request(hpfc_ctrl *c, hpfc_mode_req r);
  *  input, including finite inputs so extreme that a quantity the step forms from them
  *  (filtered wrench, rates, constraint functions, task right-hand sides) is not finite;
  *  HPFC_E_CHAIN, HPFC_E_PARAM when c's chain or parameters were overwritten after
- *  hpfc_init with values it cannot run on (joint count, Ts, dt bounds);
+ *  hpfc_init with values it cannot run on (joint count, Ts, dt bounds), HPFC_E_CHAIN
+ *  also when c->chain's description (a joint's origin or axis, base, flange, sensor,
+ *  tcp) was edited and hpfc_chain_init(&c->chain) has not taken it since: the step
+ *  never runs on the transforms derived from the old one (hpfc_chain_is_current,
+ *  kin.h);
  *  HPFC_E_NO_CONVERGENCE when an SVD did not converge: on all of these c->state is
  *  untouched, bit for bit. HPFC_E_RANK_LOSS when the active level-1 rows are
  *  not of full rank, HPFC_E_LIMIT when level 1 alone does not fit the joint or TCP

@@ -8,6 +8,8 @@
 #include "hpfc/pose.h"
 #include "hpfc/status.h"
 
+#include <stdint.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -35,7 +37,16 @@ enum {
     HPFC_ROT_SAME = 5       /**< (tcp_kind only) flange_to_tcp.R == flange.R */
 };
 
-/** A serial chain base -> joint 1 .. joint n -> flange -> sensor -> TCP. */
+/** A serial chain base -> joint 1 .. joint n -> flange -> sensor -> TCP.
+ *
+ *  The kinematics use what hpfc_chain_init derives from the description (n, every
+ *  joint's xyz, rpy and axis, base, flange, sensor, tcp), never the description itself.
+ *  hpfc_chain_init therefore also keeps a fingerprint of those fields, and a chain whose
+ *  description was edited afterwards (a joint origin, the tool, the base; also through
+ *  hpfc_ctrl.chain after hpfc_init) is refused with HPFC_E_CHAIN by hpfc_kin_eval,
+ *  hpfc_kin_fk and hpfc_step until hpfc_chain_init runs again: it never runs on the old
+ *  transforms unnoticed. The joint limits are not in the fingerprint: nothing is derived
+ *  from them, every user reads them as they are. */
 typedef struct {
     int n;                              /**< number of joints, 1..HPFC_MAX_DOF */
     hpfc_joint joint[HPFC_MAX_DOF];
@@ -56,6 +67,8 @@ typedef struct {
     int tcp_kind;                       /**< kind of flange_to_tcp.R, or HPFC_ROT_SAME
                                              when it equals flange.R exactly */
     int ready;                          /**< 1 after a successful hpfc_chain_init */
+    uint64_t fingerprint;               /**< the description fold hpfc_chain_is_current
+                                             compares with */
 } hpfc_chain;
 
 /** Result of one kinematics evaluation. Twists are [v; w]: v the velocity of the TCP
@@ -70,9 +83,16 @@ typedef struct {
 } hpfc_kin;
 
 /** Validates the description (finite numbers, non-zero axes, lower < upper, positive
- *  limits, proper rotations), normalises the axes and precomputes the fixed transforms.
- *  HPFC_E_CHAIN on any bad field. */
+ *  limits, proper rotations), normalises the axes, precomputes the fixed transforms and
+ *  takes the fingerprint of the description. HPFC_E_CHAIN on any bad field. */
 hpfc_status hpfc_chain_init(hpfc_chain *c);
+
+/** 1 when c is initialised and its description is bit for bit the one hpfc_chain_init
+ *  last saw (0 for NULL). A fold of the fields' bit patterns: any change of one field
+ *  is found, and so is an exchange of two components of one vector or rotation, or of
+ *  two joints; only edits contrived to cancel out are not. About one instruction per
+ *  field: some 145 for 7 joints, which hpfc_step pays every period. */
+int hpfc_chain_is_current(const hpfc_chain *c);
 
 /** Sets the fixed flange -> sensor and sensor -> TCP transforms (URDF xyz/rpy) and
  *  re-initialises the chain. HPFC_E_CHAIN on NaN/Inf in the tool (chain left unchanged). */
@@ -82,10 +102,11 @@ hpfc_status hpfc_chain_set_tool(hpfc_chain *c, const double sensor_xyz[3],
 
 /** TCP pose, flange pose, joint frames and both Jacobians at q (n entries); columns and
  *  frames beyond n are zero / identity.
- *  HPFC_E_NOT_INIT if the chain is not initialised, HPFC_E_NONFINITE on NaN/Inf in q. */
+ *  HPFC_E_NOT_INIT if the chain is not initialised, HPFC_E_CHAIN if its description was
+ *  edited since (hpfc_chain_is_current), HPFC_E_NONFINITE on NaN/Inf in q. */
 hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out);
 
-/** TCP pose only (cheaper: no Jacobian). */
+/** TCP pose only (cheaper: no Jacobian); the same checks. */
 hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp);
 
 #ifdef __cplusplus

@@ -8,7 +8,10 @@
  *   pattern or by extreme finite values; an error leaves qdd_c zero and, except for
  *   RANK_LOSS and LIMIT, the state bit for bit as it was; HPFC_OK gives a finite command;
  * - context: the joint count, Ts, dt bounds, limits or margins of an initialised
- *   controller overwritten; the step must refuse or run, never read out of bounds.
+ *   controller overwritten, or a field of its chain's description (a joint's xyz, rpy
+ *   or axis; base, flange, sensor, tcp): the step must refuse or run, never read out of
+ *   bounds, and a description that changed bit pattern is always HPFC_E_CHAIN; after
+ *   hpfc_chain_init takes it, the step runs on it under the same contract.
  * The returned status always equals out.status. */
 #include "fuzz.h"
 
@@ -164,26 +167,64 @@ static void program_inputs(fuzz_in *in)
     }
 }
 
+/* Double k of the chain's description: 9 per joint (xyz, rpy, axis), then 12 per fixed
+ * pose (p, R) of base, flange, sensor, tcp. */
+static double *desc_field(hpfc_chain *c, unsigned k)
+{
+    hpfc_pose *fixed[4];
+    hpfc_pose *T;
+    unsigned e;
+    k %= 9u * HPFC_MAX_DOF + 48u;
+    if (k < 9u * HPFC_MAX_DOF) {
+        hpfc_joint *j = &c->joint[k / 9u];
+        e = k % 9u;
+        return e < 3u ? &j->xyz[e] : e < 6u ? &j->rpy[e - 3u] : &j->axis[e - 6u];
+    }
+    k -= 9u * HPFC_MAX_DOF;
+    fixed[0] = &c->base;
+    fixed[1] = &c->flange;
+    fixed[2] = &c->sensor;
+    fixed[3] = &c->tcp;
+    T = fixed[k / 12u];
+    e = k % 12u;
+    return e < 3u ? &T->p[e] : &T->R[(e - 3u) / 3u][(e - 3u) % 3u];
+}
+
 static void program_context(fuzz_in *in)
 {
     hpfc_params p;
     hpfc_input x;
     uint8_t what = fuzz_u8(in);
+    hpfc_status st;
+    int edited = 0;
     hpfc_params_default(&p);
     if (hpfc_init(&ctrl, &chain, &p, NULL) != HPFC_OK) FUZZ_CHECK(0);
-    switch (what % 8u) {
-    case 0: ctrl.chain.n = (int)(int32_t)fuzz_u32(in); break;
-    case 1: ctrl.params.Ts = fuzz_value(in); break;
-    case 2: ctrl.params.dt_min_ratio = fuzz_value(in); break;
-    case 3: ctrl.params.dt_max_ratio = fuzz_value(in); break;
-    case 4: ctrl.chain.joint[fuzz_u8(in) % HPFC_MAX_DOF].lower = fuzz_value(in); break;
-    case 5: ctrl.chain.joint[fuzz_u8(in) % HPFC_MAX_DOF].vel_max = fuzz_value(in); break;
-    case 6: ctrl.params.q_margin = fuzz_value(in); break;
-    default: ctrl.params.qd_ratio = fuzz_value(in); break;
+    if (what & 0x40u) {
+        /* a description field: any new bit pattern must stop the step */
+        double *f = desc_field(&ctrl.chain, fuzz_u8(in));
+        const double v = fuzz_value(in);
+        edited = memcmp(f, &v, sizeof v) != 0;
+        *f = v;
+    } else {
+        switch (what % 8u) {
+        case 0: ctrl.chain.n = (int)(int32_t)fuzz_u32(in); break;
+        case 1: ctrl.params.Ts = fuzz_value(in); break;
+        case 2: ctrl.params.dt_min_ratio = fuzz_value(in); break;
+        case 3: ctrl.params.dt_max_ratio = fuzz_value(in); break;
+        case 4: ctrl.chain.joint[fuzz_u8(in) % HPFC_MAX_DOF].lower = fuzz_value(in); break;
+        case 5: ctrl.chain.joint[fuzz_u8(in) % HPFC_MAX_DOF].vel_max = fuzz_value(in); break;
+        case 6: ctrl.params.q_margin = fuzz_value(in); break;
+        default: ctrl.params.qd_ratio = fuzz_value(in); break;
+        }
     }
     plain_input(&p, 0, &x);
     if (what & 0x80u) x.dt = fuzz_value(in);
-    (void)checked_step(&x);
+    st = checked_step(&x);
+    if (!edited) return;
+    /* never on the transforms of the old description */
+    FUZZ_CHECK(st == HPFC_E_CHAIN && !hpfc_chain_is_current(&ctrl.chain));
+    /* the edit taken by hpfc_chain_init (when it is a valid chain): the step runs on it */
+    if (hpfc_chain_init(&ctrl.chain) == HPFC_OK) FUZZ_CHECK(checked_step(&x) != HPFC_E_CHAIN);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

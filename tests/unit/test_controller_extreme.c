@@ -1,6 +1,6 @@
 /* hpfc_step at the edges of its input domain: finite but extreme wrenches and
- * references, reflections as reference orientations, and a context overwritten after
- * hpfc_init. Each case is answered with an error and leaves the state bit for bit as it
+ * references, reflections as reference orientations, and a context (parameters, chain
+ * description) overwritten after hpfc_init. Each case is answered with an error and leaves the state bit for bit as it
  * was: a twin controller that never saw the bad period must then agree exactly. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -245,6 +245,64 @@ static void test_overwritten_context(void **st)
     assert_int_equal(hpfc_step(&c, &in, &o), HPFC_E_RANGE);
 }
 
+/* A chain description edited after hpfc_init: hpfc_step refuses it (its transforms were
+ * derived from the old one) with a zero command and the state untouched, in the middle
+ * of a run as on the first period, until hpfc_chain_init takes the new description. */
+static void expect_stale(hpfc_ctrl *c, const hpfc_input *in)
+{
+    static hpfc_state before;
+    hpfc_output o;
+    int i;
+    before = c->state;
+    assert_false(hpfc_chain_is_current(&c->chain));
+    assert_int_equal(hpfc_step(c, in, &o), HPFC_E_CHAIN);
+    assert_int_equal(o.status, HPFC_E_CHAIN);
+    for (i = 0; i < HPFC_MAX_DOF; ++i) assert_true(o.qdd_c[i] == 0.0);
+    assert_memory_equal(&c->state, &before, sizeof before);
+}
+
+static void test_edited_chain_refused(void **st)
+{
+    static hpfc_ctrl c;
+    rig r;
+    hpfc_output o;
+    hpfc_input in;
+    int k;
+    (void)st;
+    rig_init(&r);
+    for (k = 0; k < 6; ++k) {
+        ctrl_init(&r, &c);
+        valid_period(&r, 0, &in);
+        assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+        switch (k) {
+        case 0: c.chain.joint[3].xyz[0] += 1e-3; break;     /* a joint origin */
+        case 1: c.chain.joint[5].rpy[1] = 0.2; break;
+        case 2: c.chain.tcp.p[2] += 0.05; break;            /* the tool */
+        case 3: c.chain.sensor.p[2] = 0.0; break;
+        case 4: c.chain.base.p[0] = 0.3; break;             /* the base */
+        default: c.chain.joint[2] = r.chain.joint[4]; break; /* a whole joint copied */
+        }
+        valid_period(&r, 1, &in);
+        expect_stale(&c, &in);
+        expect_stale(&c, &in);
+        /* the new description taken: the step runs again */
+        assert_int_equal(hpfc_chain_init(&c.chain), HPFC_OK);
+        assert_true(hpfc_chain_is_current(&c.chain));
+        assert_int_not_equal(hpfc_step(&c, &in, &o), HPFC_E_CHAIN);
+    }
+    /* edited before the first period */
+    ctrl_init(&r, &c);
+    c.chain.flange.p[2] += 0.01;
+    valid_period(&r, 0, &in);
+    expect_stale(&c, &in);
+    assert_int_equal(c.state.started, 0);
+    /* the limits are read as they are, every period: no fingerprint needed */
+    ctrl_init(&r, &c);
+    c.chain.joint[1].upper += 0.01;
+    assert_true(hpfc_chain_is_current(&c.chain));
+    assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -254,6 +312,7 @@ int main(void)
         cmocka_unit_test(test_far_reference_saturates_along_direction),
         cmocka_unit_test(test_reflection_refused),
         cmocka_unit_test(test_overwritten_context),
+        cmocka_unit_test(test_edited_chain_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

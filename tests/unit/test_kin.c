@@ -635,6 +635,65 @@ static void test_chain_validation(void **state)
     assert_int_equal(hpfc_chain_init(NULL), HPFC_E_NULL);
 }
 
+/* A description edited after hpfc_chain_init is refused by both evaluations until the
+ * chain is initialised again; the fingerprint sees exchanges of values too. */
+static void expect_stale(hpfc_chain *c, const char *what)
+{
+    const double q[HPFC_MAX_DOF] = {0.1, -0.5, 0.2, -2.0, 0.3, 1.5, 0.4};
+    hpfc_kin k;
+    hpfc_pose T;
+    if (hpfc_chain_is_current(c) || hpfc_kin_eval(c, q, &k) != HPFC_E_CHAIN ||
+        hpfc_kin_fk(c, q, &T) != HPFC_E_CHAIN)
+        fail_msg("edit not refused: %s", what);
+    if (hpfc_chain_init(c) != HPFC_OK || !hpfc_chain_is_current(c) ||
+        hpfc_kin_eval(c, q, &k) != HPFC_OK || hpfc_kin_fk(c, q, &T) != HPFC_OK)
+        fail_msg("edit not accepted after hpfc_chain_init: %s", what);
+}
+
+static void test_stale_chain(void **state)
+{
+    hpfc_chain good, c;
+    hpfc_joint jt;
+    double x;
+    const double b_xyz[3] = {0.1, 0.2, 0.3}, b_rpy[3] = {0.3, -0.2, 0.7};
+    (void)state;
+    assert_int_equal(hpfc_robot_panda(&good), HPFC_OK);
+    assert_int_equal(hpfc_pose_from_xyz_rpy(b_xyz, b_rpy, &good.base), HPFC_OK);
+    assert_int_equal(hpfc_chain_init(&good), HPFC_OK);
+    assert_true(hpfc_chain_is_current(&good));
+    assert_false(hpfc_chain_is_current(NULL));
+#define STALE(stmt)                      \
+    do {                                 \
+        c = good;                        \
+        stmt;                            \
+        expect_stale(&c, #stmt);         \
+    } while (0)
+    STALE(c.joint[3].xyz[2] += 1e-3);
+    STALE(c.joint[0].rpy[0] = 0.1);
+    STALE(c.joint[6].axis[0] = 0.1);                    /* re-normalised by the re-init */
+    STALE(c.joint[2].xyz[0] = -0.0);                    /* a sign of zero is an edit */
+    STALE(c.base.p[0] = 0.5);
+    STALE(c.flange.p[2] += 0.01);
+    STALE(c.sensor.p[2] = 0.02);
+    STALE(c.tcp.p[2] = 0.1);
+    STALE(c.n = 6);
+    /* exchanges, which a plain XOR of the fields would not see */
+    STALE(x = c.joint[4].xyz[0]; c.joint[4].xyz[0] = c.joint[4].xyz[1]; c.joint[4].xyz[1] = x);
+    STALE(jt = c.joint[1]; c.joint[1] = c.joint[2]; c.joint[2] = jt);
+    STALE(x = c.joint[3].rpy[0]; c.joint[3].rpy[0] = c.joint[4].rpy[0]; c.joint[4].rpy[0] = x);
+    STALE(hpfc_pose_inv(&good.base, &c.base); c.base.p[0] = good.base.p[0];
+          c.base.p[1] = good.base.p[1]; c.base.p[2] = good.base.p[2]); /* R transposed */
+    STALE(x = c.flange.p[0]; c.flange.p[0] = c.flange.p[2]; c.flange.p[2] = x);
+#undef STALE
+    /* the limits are no part of it: nothing is derived from them */
+    c = good;
+    c.joint[1].lower -= 0.1;
+    assert_true(hpfc_chain_is_current(&c));
+    /* a copy of an initialised chain is current */
+    c = good;
+    assert_true(hpfc_chain_is_current(&c));
+}
+
 static void test_set_tool(void **state)
 {
     hpfc_chain c, before;
@@ -714,6 +773,7 @@ int main(void)
         cmocka_unit_test(test_robot_by_name),
         cmocka_unit_test(test_robot_homes),
         cmocka_unit_test(test_chain_validation),
+        cmocka_unit_test(test_stale_chain),
         cmocka_unit_test(test_set_tool),
         cmocka_unit_test(test_eval_errors),
     };
