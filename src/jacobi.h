@@ -81,8 +81,8 @@ static inline void jacobi_sort(jacobi_row *K, double *nrm, int p, const int wc)
 static inline void jacobi_norm_update(const double *x, double v, double *n, double *ref,
                                       const int w)
 {
-    int l;
     if (v < JACOBI_REFRESH * *ref) {
+        int l;
         v = 0.0;
         for (l = 0; l < w; ++l) v += x[l] * x[l];
         *ref = v;

@@ -134,11 +134,11 @@ hpfc_status hpfc_svd_compute(const hpfc_mat *A, hpfc_svd *out)
     f2 = 0.0;
     for (i = 0; i < k; ++i) {
         double *wi = w[i], s2 = 0.0;
+        for (p = 0; p < 2 * JACOBI_W; ++p) wi[p] = 0.0;
         if (tall)
             for (p = 0; p < L; ++p) wi[p] = A->a[p][i] * scale;
         else
             for (p = 0; p < L; ++p) wi[p] = A->a[i][p] * scale;
-        for (p = L; p < lw + cw; ++p) wi[p] = 0.0;
         wi[lw + i] = 1.0;
         for (p = 0; p < L; ++p) s2 += wi[p] * wi[p];
         nrm[i] = s2;
