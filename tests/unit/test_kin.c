@@ -559,6 +559,14 @@ static void test_robot_homes(void **state)
     assert_int_equal(hpfc_robot_home_by_name("panda", NULL), HPFC_E_NULL);
 }
 
+/* c = good edited by stmt, then check(&c, "stmt"): the chain tests' cases. */
+#define EDITED(check, stmt)   \
+    do {                      \
+        c = good;             \
+        stmt;                 \
+        check(&c, #stmt);     \
+    } while (0)
+
 /* Each mutation of a valid chain must give HPFC_E_CHAIN and leave ready = 0. */
 static void expect_chain_error(hpfc_chain *c, const char *what)
 {
@@ -581,12 +589,7 @@ static void test_chain_validation(void **state)
     c = good;
     assert_int_equal(hpfc_chain_init(&c), HPFC_OK); /* re-init of a valid chain */
 
-#define MUTATE(stmt)                   \
-    do {                               \
-        c = good;                      \
-        stmt;                          \
-        expect_chain_error(&c, #stmt); \
-    } while (0)
+#define MUTATE(stmt) EDITED(expect_chain_error, stmt)
     MUTATE(c.joint[2].xyz[1] = NAN);
     MUTATE(c.joint[0].xyz[0] = INFINITY);
     MUTATE(c.joint[3].rpy[2] = NAN);
@@ -662,12 +665,7 @@ static void test_stale_chain(void **state)
     assert_int_equal(hpfc_chain_init(&good), HPFC_OK);
     assert_true(hpfc_chain_is_current(&good));
     assert_false(hpfc_chain_is_current(NULL));
-#define STALE(stmt)                      \
-    do {                                 \
-        c = good;                        \
-        stmt;                            \
-        expect_stale(&c, #stmt);         \
-    } while (0)
+#define STALE(stmt) EDITED(expect_stale, stmt)
     STALE(c.joint[3].xyz[2] += 1e-3);
     STALE(c.joint[0].rpy[0] = 0.1);
     STALE(c.joint[6].axis[0] = 0.1);                    /* re-normalised by the re-init */
