@@ -179,7 +179,7 @@ $(BUILD)/tests/test_replay_io: CPPFLAGS_CORE += -Itools/replay
 $(BUILD)/tests/test_replay_io: $(PFILE_OBJ)
 $(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ) $(SIMC_OBJ)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Itests/support -Isim/common $(HOST_CFLAGS) $(DEPFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isrc -Itests/support -Isim/common $(HOST_CFLAGS) $(DEPFLAGS) $< $(TSUP_OBJ) $(SIMC_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@
 
 # From objects, like test_replay_io, so that each source has its .d file.
 $(BUILD)/hpfc-replay: $(REPLAY_OBJ) $(LIB)

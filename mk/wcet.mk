@@ -32,9 +32,10 @@ $(WCET_DIR)/obj/toy_plant.o: sim/common/toy_plant.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
+# -Isrc: hpfc-wcet times the private stages of hpfc_step (src/priority.h) alone.
 $(WCET_DIR)/obj/%.o: tools/wcet/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isrc -Isim/common -Iport $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 $(WCET_BIN): $(WCET_HOST_OBJ) $(LIB)
 	$(CC) $(HOST_CFLAGS) $(WCET_HOST_OBJ) $(LIB) -lm -o $@
@@ -49,7 +50,7 @@ $(WCET_DIR)/cg/toy_plant.o: sim/common/toy_plant.c
 
 $(WCET_DIR)/cg/%.o: tools/wcet/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L $(DEPFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) -Isrc -Isim/common -Iport $(WARN) $(WCET_CG_CFLAGS) -D_POSIX_C_SOURCE=200809L $(DEPFLAGS) -c $< -o $@
 
 $(WCET_CG_BIN): $(WCET_CG_OBJ)
 	$(CC) $(WCET_CG_CFLAGS) $(WCET_CG_OBJ) -lm -Wl,-z,now -o $@

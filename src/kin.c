@@ -8,8 +8,13 @@
  * a zero. */
 #include "hpfc/kin.h"
 
+#include "finite.h"
+#include "kin_stage.h"
+
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
 
 /* The per-joint helpers below are small pieces of one joint step; GCC's -O2 heuristics
  * would leave several out of line (a call, and every pose passed through memory). */
@@ -22,23 +27,16 @@
  * arithmetic (as in priority.c). */
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
 #define KIN_UNROLL _Pragma("GCC unroll 3")
+#define KIN_UNROLL_ALL _Pragma("GCC unroll 16")
 #else
 #define KIN_UNROLL
+#define KIN_UNROLL_ALL
 #endif
 
-/* Tolerance on R'R = I and det R = 1 for the fixed rotations of a chain. */
-#define HPFC_KIN_ORTHO_TOL 1e-9
-
-static int finite3(const double v[3])
-{
-    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
-}
-
-/* 1 when T is finite and T.R is a proper rotation to HPFC_KIN_ORTHO_TOL. */
+/* 1 when T is finite and T.R is a proper rotation to HPFC_ROT_TOL. */
 static int pose_is_proper(const hpfc_pose *T)
 {
-    return hpfc_pose_is_finite(T) && hpfc_rot_is_proper((const double(*)[3])T->R,
-                                                        HPFC_KIN_ORTHO_TOL);
+    return hpfc_pose_is_finite(T) && hpfc_rot_is_proper((const double(*)[3])T->R, HPFC_ROT_TOL);
 }
 
 /* 1 when row and column k of T.R are exactly e_k (T.R rotates about axis k). */
@@ -85,27 +83,93 @@ static int rot_equal(const hpfc_pose *A, const hpfc_pose *B)
     return 1;
 }
 
+/* The fingerprint of the description the cache is made from: every joint's xyz, rpy
+ * and axis (9 doubles from the joint's start), the four fixed poses (12 doubles each)
+ * and n, folded by XOR of their bit patterns into 9 lanes, field f of joint i into lane
+ * (f + i) mod 9, entry e of pose k into lane (e + k) mod 9, and the lanes rotated apart
+ * at the end. One instruction per double: hpfc_step checks it every period. The lanes
+ * make it see exchanges too: two components of one vector or rotation, or two joints,
+ * never share a lane, where a plain XOR of all fields would find no swap at all. Joints
+ * beyond n count too (a fixed-length fold unrolls completely). */
+#define FP_LANES 9
+HPFC_STATIC_ASSERT(offsetof(hpfc_joint, rpy) == 3 * sizeof(double), joint_rpy_after_xyz);
+HPFC_STATIC_ASSERT(offsetof(hpfc_joint, axis) == 6 * sizeof(double), joint_axis_after_rpy);
+HPFC_STATIC_ASSERT(sizeof(hpfc_pose) == 12 * sizeof(double), pose_is_12_doubles);
+
+/* The bit pattern of the k-th double from b (memcpy: no aliasing question; one load). */
+static inline uint64_t word_at(const unsigned char *b, int k)
+{
+    uint64_t u;
+    memcpy(&u, b + (size_t)k * sizeof u, sizeof u);
+    return u;
+}
+
+static inline uint64_t rotl64(uint64_t x, int r)
+{
+    return (x << r) | (x >> ((64 - r) & 63));
+}
+
+static uint64_t chain_fingerprint(const hpfc_chain *c)
+{
+    const hpfc_pose *fixed[4];
+    uint64_t lane[FP_LANES], fp;
+    int i, k;
+    fixed[0] = &c->base;
+    fixed[1] = &c->flange;
+    fixed[2] = &c->sensor;
+    fixed[3] = &c->tcp;
+    for (k = 0; k < FP_LANES; ++k) {
+        lane[k] = 0;
+    }
+    KIN_UNROLL_ALL
+    for (i = 0; i < HPFC_MAX_DOF; ++i) {
+        KIN_UNROLL_ALL
+        for (k = 0; k < 9; ++k) {
+            lane[(k + i) % FP_LANES] ^= word_at((const unsigned char *)&c->joint[i], k);
+        }
+    }
+    KIN_UNROLL_ALL
+    for (i = 0; i < 4; ++i) {
+        KIN_UNROLL_ALL
+        for (k = 0; k < 12; ++k) {
+            lane[(k + i) % FP_LANES] ^= word_at((const unsigned char *)fixed[i], k);
+        }
+    }
+    fp = (uint64_t)(unsigned)c->n;
+    KIN_UNROLL_ALL
+    for (k = 0; k < FP_LANES; ++k) {
+        fp ^= rotl64(lane[k], 7 * k);
+    }
+    return fp;
+}
+
+int hpfc_chain_is_current(const hpfc_chain *c)
+{
+    return c != NULL && c->ready == 1 && chain_fingerprint(c) == c->fingerprint;
+}
+
 static int joint_is_valid(const hpfc_joint *j)
 {
     double n2;
-    if (!finite3(j->xyz) || !finite3(j->rpy) || !finite3(j->axis)) {
+    if (!hpfc_all_finite(j->xyz, 3) || !hpfc_all_finite(j->rpy, 3)
+        || !hpfc_all_finite(j->axis, 3)) {
         return 0;
     }
     n2 = j->axis[0] * j->axis[0] + j->axis[1] * j->axis[1] + j->axis[2] * j->axis[2];
-    if (!(n2 > 1e-24) || !isfinite(n2)) {
+    if (!(n2 > 1e-24) || !hpfc_is_finite(n2)) {
         return 0;
     }
     /* Written so that NaN fails every test. */
-    if (!(isfinite(j->lower) && isfinite(j->upper) && j->lower < j->upper)) {
+    if (!(hpfc_is_finite(j->lower) && hpfc_is_finite(j->upper) && j->lower < j->upper)) {
         return 0;
     }
-    if (!(isfinite(j->vel_max) && j->vel_max > 0.0)) {
+    if (!(hpfc_is_finite(j->vel_max) && j->vel_max > 0.0)) {
         return 0;
     }
-    if (!(isfinite(j->acc_max) && j->acc_max >= 0.0)) {
+    if (!(hpfc_is_finite(j->acc_max) && j->acc_max >= 0.0)) {
         return 0;
     }
-    if (!(isfinite(j->effort_max) && j->effort_max > 0.0)) {
+    if (!(hpfc_is_finite(j->effort_max) && j->effort_max > 0.0)) {
         return 0;
     }
     return 1;
@@ -159,6 +223,8 @@ hpfc_status hpfc_chain_init(hpfc_chain *c)
     c->flange_kind = rot_kind(&c->flange);
     c->tcp_kind = rot_equal(&c->flange_to_tcp, &c->flange) ? HPFC_ROT_SAME
                                                             : rot_kind(&c->flange_to_tcp);
+    /* after the normalisation of the axes: the description as it now stands */
+    c->fingerprint = chain_fingerprint(c);
     c->ready = 1;
     return HPFC_OK;
 }
@@ -468,17 +534,17 @@ static void chain_frames(const hpfc_chain *restrict c, const double *restrict q,
 
 static hpfc_status check_args(const hpfc_chain *c, const double *q, const void *out)
 {
-    int i;
     if (c == NULL || q == NULL || out == NULL) {
         return HPFC_E_NULL;
     }
     if (c->ready != 1 || c->n < 1 || c->n > HPFC_MAX_DOF) {
         return HPFC_E_NOT_INIT;
     }
-    for (i = 0; i < c->n; ++i) {
-        if (!isfinite(q[i])) {
-            return HPFC_E_NONFINITE;
-        }
+    if (!hpfc_chain_is_current(c)) {
+        return HPFC_E_CHAIN;
+    }
+    if (!hpfc_all_finite(q, c->n)) {
+        return HPFC_E_NONFINITE;
     }
     return HPFC_OK;
 }
@@ -486,10 +552,16 @@ static hpfc_status check_args(const hpfc_chain *c, const double *q, const void *
 hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out)
 {
     hpfc_status st = check_args(c, q, out);
-    int n, i, r;
     if (st != HPFC_OK) {
         return st;
     }
+    hpfc_kin_stage(c, q, out);
+    return HPFC_OK;
+}
+
+void hpfc_kin_stage(const hpfc_chain *c, const double *q, hpfc_kin *out)
+{
+    int n, i, r;
     n = c->n;
     out->n = n;
     chain_frames(c, q, out->frame);
@@ -556,7 +628,6 @@ hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out)
             out->Jn[r][i] = 0.0;
         }
     }
-    return HPFC_OK;
 }
 
 hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp)
