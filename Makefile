@@ -224,3 +224,5 @@ clean:
 -include mk/wcet.mk mk/bench.mk mk/cross.mk
 # Robustness (issue 7): sanitizers and memcheck, fuzzing, static analysis; sweeps.
 -include mk/check.mk mk/fuzz.mk mk/lint.mk mk/sweep.mk
+# Figures quoted in docs/ and the README, measured again (issue 13): docs/figures.md.
+-include mk/docs.mk
