@@ -6,12 +6,17 @@
 #   make docs-check                      every check, DOCS_CHECK_JOBS at once (default nproc)
 #   make docs-check DOCS_CHECK_FILES=docs/params.md
 
-DOCS_CHECK      := /usr/bin/python3 tools/docs_check
-DOCS_CHECK_JOBS ?=
+DOCS_CHECK       := /usr/bin/python3 tools/docs_check
+DOCS_CHECK_JOBS  ?=
 DOCS_CHECK_FILES ?=
+# Set by docs-check for the sub-make only: empty in every other make run.
+DOCS_CHECK_PROGS ?=
 
-.PHONY: docs-check
+.PHONY: docs-check docs-check-run
 docs-check: deps-test
 	@$(DOCS_CHECK) --self-test
-	@$(MAKE) --no-print-directory $$(BUILD=$(BUILD) $(DOCS_CHECK) --programs $(DOCS_CHECK_FILES))
+	@$(MAKE) --no-print-directory docs-check-run \
+	  DOCS_CHECK_PROGS="$$(BUILD=$(BUILD) $(DOCS_CHECK) --programs $(DOCS_CHECK_FILES))"
+
+docs-check-run: $(DOCS_CHECK_PROGS)
 	@BUILD=$(BUILD) $(DOCS_CHECK) $(if $(DOCS_CHECK_JOBS),-j $(DOCS_CHECK_JOBS)) $(DOCS_CHECK_FILES)
