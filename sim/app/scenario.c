@@ -15,8 +15,6 @@
 #include "csv.h"
 #include "params_file.h"
 
-static const double paper_q0[7] = {0.003, -0.577, 0.002, 2.044, 0.104, 0.067, 3.382};
-
 static void msg(char *err, size_t n, const char *fmt, ...)
 {
     va_list ap;
@@ -37,7 +35,7 @@ int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
     s->duration = 50.0;
     s->plant_dt = 0.001;
     s->seed = 1;
-    for (i = 0; i < 7; ++i) s->q0[i] = paper_q0[i];
+    (void)hpfc_robot_home_by_name("sawyer", s->q0); /* the paper's q0: one copy, robots.c */
     s->bias_time = 0.1;
     hpfc_params_default(&s->params);
     s->ref = SIM_REF_CIRCLE;
@@ -624,6 +622,25 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
                     s->q0[j], lo, hi, s->params.q_margin);
                 return -1;
             }
+        }
+    }
+    {
+        /* The parameters that must agree with the arm the controller is given (its soft
+         * limits): hpfc_init would refuse them after the run had been set up. */
+        hpfc_chain c;
+        int j;
+        if (hpfc_robot_sawyer(&c) != HPFC_OK) {
+            msg(err, errlen, "internal: Sawyer model failed");
+            return -1;
+        }
+        for (j = 0; j < c.n; ++j) {
+            if (!isnan(s->soft_lower[j])) c.joint[j].lower = s->soft_lower[j];
+            if (!isnan(s->soft_upper[j])) c.joint[j].upper = s->soft_upper[j];
+        }
+        if (hpfc_params_validate_chain(&s->params, &c, &bad) != HPFC_OK) {
+            msg(err, errlen, "controller parameter '%s' does not fit the arm's limits (joints.soft_lower, "
+                "soft_upper; controller.q0 must lie jl_margin inside them)", bad ? bad : "?");
+            return -1;
         }
     }
     if (s->ref == SIM_REF_SPIRAL && !(s->ref_radius > s->ref_spacing)) {

@@ -28,7 +28,7 @@
  * demo: free air -> contact -> spiral patch -> retract with a 1 kg tool: one touch, no
  *   loss, E_eq_z <= 0.3 N [0.14], |Fz - Fz_ref| <= 1 N from 1 s after settling [0.14],
  *   ERT <= 0.5 mm [0.09], ends holding in free air.
- * joint limit: E1's circle asks joint 7 for 3.47 rad; its soft limit is 3.4 (upper 3.5
+ * joint limit: E1's circle asks joint 7 for 3.49 rad; its soft limit is 3.4 (upper 3.5
  *   less jl_margin): the joint stays below 3.4 + 1 mrad [3.4000], the force task holds
  *   (|dFz| <= 2 N [0.90], |Ta|,|Tb| <= 100 N mm [70]) and ERT <= 2.5 mm [1.78]. */
 #define FZ_OVER 1.0

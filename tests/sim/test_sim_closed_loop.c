@@ -143,7 +143,8 @@ static void test_e3_cvode(void **st) { (void)st; e3_tilt(SIM_PLANT_CVODE); }
  * part by up to about 0.16 rad, so the weight's share along the tool axis changes by
  * m g (1 - cos 0.16) = 0.12 N only, but across it by m g sin 0.16 = 1.6 N, which on the
  * 5 mm lever of the centre of mass is a tilt moment of 8 N mm: the torque error is where
- * it shows (measured: E_eq_ab 10.1 N mm raw, 7.2 compensated and light). */
+ * it shows (measured on E3's first 18 s: E_eq_ab 12.0-12.1 N mm raw, 7.3-7.5 compensated,
+ * 7.5-7.6 with the light tool; docs/payload.md). */
 static void heavy_tool(sim_plant_kind plant)
 {
     sim_result light, raw, comp;
