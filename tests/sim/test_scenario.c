@@ -115,6 +115,11 @@ static void test_errors(void **st)
     assert_int_equal(load_text("[controller]\nFxy_max = 0\n"), 0);
     assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
     assert_non_null(strstr(err, "Fxy_max"));
+    /* soft limits that leave the controller's home within jl_margin of a limit: the
+     * check refuses it (it used to pass, then hpfc_init failed as if the plant had) */
+    assert_int_equal(load_text("[joints]\nsoft_lower = 1 -0.05\n"), 0);
+    assert_int_not_equal(sim_scenario_check(&sc, err, sizeof err), 0);
+    assert_non_null(strstr(err, "controller parameter 'q0' does not fit"));
 }
 
 static void test_overrides(void **st)
