@@ -329,10 +329,9 @@ static void stage_control(hpfc_rt_loop *L, rt_cycle *k)
 {
     static const double zero[HPFC_MAX_DOF];
     double w[6], f[6];
-    hpfc_status pst;
     if (!L->have_joints || !L->have_wrench) return;
     if (!L->stopping) {
-        pst = compensated(L, w);
+        const hpfc_status pst = compensated(L, w);
         if (pst != HPFC_OK) {
             /* a payload model that cannot be applied must not feed a zero wrench */
             L->stats.ctrl_status = pst;
