@@ -28,7 +28,6 @@ static void on_signal(int sig) { (void)sig; stop_flag = 1; }
 static sim_scenario sc;
 static metrics mt;
 static double max_fxy, max_abs_v, max_dfz_after, t_settle = -1.0;
-static int job_periods;
 static long nonfinite_sent;
 
 static sim_job job;
@@ -43,7 +42,7 @@ static void on_cycle(void *user, double t, const hpfc_input *in, const hpfc_outp
         if (!isfinite(v[i])) nonfinite_sent++;
         else if (fabs(v[i]) > max_abs_v) max_abs_v = fabs(v[i]);
     }
-    if (ran && o->status == HPFC_OK) sim_job_observe(&job, t - sc.bias_time, o, job_periods++ == 0);
+    if (ran && o->status == HPFC_OK) (void)sim_job_observe(&job, t - sc.bias_time, o);
     if (ran && o->status == HPFC_OK) {
         double phi[METRICS_PHI] = {o->phi_eq[0], o->phi_eq[1], o->phi_eq[2], o->phi_in};
         double fxy = hypot(in->wrench[0], in->wrench[1]);
@@ -78,7 +77,8 @@ static void usage(FILE *f)
             "  --local ADDR             local address of both sockets (127.0.0.1 when the robot\n"
             "                           and the sensor are on loopback, else any interface)\n"
             "  --cpf X --cpt X          the sensor's counts per N and per N m (1e6)\n"
-            "  --duration S             run this long, then stop with a ramp (scenario run.duration)\n"
+            "  --duration S             control this long after the bias window, then stop with a\n"
+            "                           ramp (scenario run.duration)\n"
             "  --max-sensor-age-ms N    watchdog on the newest sensor sample (100)\n"
             "  --max-joint-age-ms N     watchdog on the newest joint state (100)\n"
             "  --max-frozen-ms N        watchdog on a hung sensor: fresh samples whose six values\n"

@@ -8,6 +8,7 @@ int sim_job_init(sim_job *j, const sim_scenario *sc, hpfc_ctrl *ctrl, const hpfc
     j->sc = sc;
     j->ctrl = ctrl;
     j->retract_sent = j->approach_sent = 0;
+    j->periods = 0;
     j->t_first_contact = -1.0;
     return hpfc_kin_fk(chain, sc->q0, &j->tcp0) == HPFC_OK ? 0 : -1;
 }
@@ -30,9 +31,11 @@ void sim_job_ref(void *user, double t, hpfc_ref *ref)
     sim_reference(sc, &j->tcp0, t_ref, ref);
 }
 
-void sim_job_observe(sim_job *j, double t, const hpfc_output *out, int first_period)
+int sim_job_observe(sim_job *j, double t, const hpfc_output *out)
 {
     const int touch = (out->events & HPFC_EV_CONTACT) ||
-                      (first_period && out->mode == HPFC_MODE_CONTACT);
+                      (j->periods == 0 && out->mode == HPFC_MODE_CONTACT);
+    j->periods++;
     if (touch && j->t_first_contact < 0.0) j->t_first_contact = t;
+    return touch;
 }

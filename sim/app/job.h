@@ -12,6 +12,7 @@ typedef struct {
     hpfc_ctrl *ctrl;
     hpfc_pose tcp0;                /**< TCP at the scenario's q0: the work frame's origin */
     int retract_sent, approach_sent;
+    int periods;                   /**< control periods observed */
     double t_first_contact;        /**< control time of the first touch, s; -1: none yet */
 } sim_job;
 
@@ -21,7 +22,8 @@ int sim_job_init(sim_job *j, const sim_scenario *sc, hpfc_ctrl *ctrl, const hpfc
 /** hpfc_rt_ref_fn for the loop (user: the sim_job), at control time t. */
 void sim_job_ref(void *user, double t, hpfc_ref *ref);
 
-/** Tells the job what a period did (its touches), at control time t. */
-void sim_job_observe(sim_job *j, double t, const hpfc_output *out, int first_period);
+/** Tells the job what a period that ran did, at control time t. Returns 1 when it was a
+ *  touch: the contact event, or the first period starting in contact. */
+int sim_job_observe(sim_job *j, double t, const hpfc_output *out);
 
 #endif

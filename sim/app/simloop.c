@@ -74,13 +74,9 @@ static void observe_modes(sim_ctx *x, double t, const hpfc_input *in, const hpfc
 {
     sim_result *r = x->r;
     const int n = x->cchain->n;
-    const int touch = (out->events & HPFC_EV_CONTACT) || (x->periods == 0 && out->mode == HPFC_MODE_CONTACT);
     int i;
-    if (touch) {
-        x->t_touch = t;
-        if (r->t_first_contact < 0.0) r->t_first_contact = t;
-    }
-    sim_job_observe(&x->job, t, out, x->periods == 0);
+    if (sim_job_observe(&x->job, t, out)) x->t_touch = t;
+    r->t_first_contact = x->job.t_first_contact;
     r->ev_contact += (out->events & HPFC_EV_CONTACT) != 0;
     r->ev_lost += (out->events & HPFC_EV_LOST) != 0;
     r->ev_no_surface += (out->events & HPFC_EV_NO_SURFACE) != 0;
