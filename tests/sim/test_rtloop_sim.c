@@ -50,6 +50,7 @@ static const hpfc_payload *run_payload; /* the loop's tool model for the next ru
 static const char *run_tool_mass;       /* "plant.tool_mass=..." for the next run */
 static const char *run_scenario = "sim/scenarios/e1_circle_obstacle.ini";
 static void (*run_cfg_edit)(hpfc_rt_cfg *cfg); /* changes the next run's configuration */
+static uint64_t run_stall_at;  /* ns after the start: the next deadline comes 2 s late */
 
 static void run(const hpfc_fault_cfg *fc, double duration, uint64_t overrun_from_ns, run_out *o)
 {
@@ -90,7 +91,9 @@ static void run(const hpfc_fault_cfg *fc, double duration, uint64_t overrun_from
         fail_msg("%s", err);
     for (k = 0; k < 100000; ++k) {
         hpfc_rt_reason r;
-        uint64_t deadline = vclock;
+        uint64_t deadline;
+        if (run_stall_at && vclock - 1000000000u == run_stall_at) vclock += 2000000000u;
+        deadline = vclock;
         double t = (double)(vclock - 1000000000u) * 1e-9;
         vextra = (overrun_from_ns && vclock - 1000000000u >= overrun_from_ns) ? 2 * PERIOD_NS : 0;
         r = hpfc_rt_cycle(&L, deadline, vclock);
@@ -347,6 +350,26 @@ static void test_ramp_turns_fast(void **st)
     assert_true(o.t_end < ref.t_end - 0.1); /* the ramp's 0.28 s cut short */
 }
 
+/* A loop that did not run for 2 s (a stalled host) hands the guard a period it must not
+ * integrate: the guard holds and stops, and the loop stops with it (HPFC_RT_GUARD); the
+ * controller is not running yet (a long bias window), so nothing else sees the gap. */
+static void long_bias(hpfc_rt_cfg *cfg) { cfg->bias_time_s = 5.0; }
+
+static void test_guard_stop_stops_loop(void **st)
+{
+    hpfc_fault_cfg fc;
+    run_out o;
+    (void)st;
+    memset(&fc, 0, sizeof fc);
+    run_cfg_edit = long_bias;
+    run_stall_at = 1000000000u;
+    run(&fc, 10.0, 0, &o);
+    run_cfg_edit = NULL;
+    run_stall_at = 0;
+    assert_int_equal((int)o.reason, (int)HPFC_RT_GUARD);
+    assert_true(fabs(o.t_stop_begin - 3.0) < 1e-6); /* 1 s, then the 2 s gap */
+}
+
 static void test_overrun_streak(void **st)
 {
     hpfc_fault_cfg fc;
@@ -369,6 +392,7 @@ int main(void)
         cmocka_unit_test(test_device_faults),
         cmocka_unit_test(test_heavy_tool_payload),
         cmocka_unit_test(test_overrun_streak),
+        cmocka_unit_test(test_guard_stop_stops_loop),
         cmocka_unit_test(test_cfg_default),
         cmocka_unit_test(test_range_check),
         cmocka_unit_test(test_ramp_turns_fast),
