@@ -97,6 +97,7 @@ static int nonneg_fin(double x) { return fin(x) && x >= 0.0; }
  * finite fields alone would let u_plus = 1e308 or Ks_xy = 1e-308 through, and every
  * step would then overflow on valid input. Written so that a NaN fails. */
 static int gain_ok(double x) { return x >= 0.0 && x <= HPFC_GAIN_MAX; }
+static int pos_gain(double x) { return x > 0.0 && x <= HPFC_GAIN_MAX; }
 
 hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_field)
 {
@@ -106,25 +107,25 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(n >= 1 && n <= HPFC_MAX_DOF, "n");
     REQUIRE(p->Ts >= HPFC_TS_MIN && p->Ts <= HPFC_TS_MAX, "Ts");
     REQUIRE(nonneg_fin(p->wc_hz), "wc_hz");
-    REQUIRE(pos_fin(p->torque_scale) && p->torque_scale <= HPFC_GAIN_MAX, "torque_scale");
+    REQUIRE(pos_gain(p->torque_scale), "torque_scale");
     /* Unsigned: a negative value wraps above the count, and an enum's type may be
      * unsigned (arm-none-eabi sizes enums by their values), where "< 0" is never true. */
     REQUIRE((unsigned)p->eq_mode < (unsigned)HPFC_EQ_MODE_COUNT, "eq_mode");
     REQUIRE((unsigned)p->in_mode < (unsigned)HPFC_IN_MODE_COUNT, "in_mode");
     REQUIRE(nonneg_fin(p->Fz_ref), "Fz_ref");
     REQUIRE(pos_fin(p->Fxy_max), "Fxy_max");
-    REQUIRE(pos_fin(p->u_plus) && gain_ok(p->u_plus), "u_plus");
+    REQUIRE(pos_gain(p->u_plus), "u_plus");
     /* 0 would leave the super-twisting integral unbounded: it winds up under a long
      * saturation until every step fails the limits. */
-    REQUIRE(pos_fin(p->st_int_max) && gain_ok(p->st_int_max), "st_int_max");
+    REQUIRE(pos_gain(p->st_int_max), "st_int_max");
     for (i = 0; i < 3; ++i) {
         /* A zero K_eq would make the level-1 row (K_eq H Jn) vanish. */
-        REQUIRE(pos_fin(p->K_eq[i]) && gain_ok(p->K_eq[i]), "K_eq");
-        REQUIRE(pos_fin(p->W_eq[i]) && gain_ok(p->W_eq[i]), "W_eq");
+        REQUIRE(pos_gain(p->K_eq[i]), "K_eq");
+        REQUIRE(pos_gain(p->W_eq[i]), "W_eq");
         REQUIRE(pos_fin(p->Ks_eq[i]), "Ks_eq");
         REQUIRE(pos_fin(p->K_ss[i]), "K_ss");
-        REQUIRE(nonneg_fin(p->K_qc[i]) && gain_ok(p->K_qc[i]), "K_qc");
-        REQUIRE(nonneg_fin(p->K_st[i]) && gain_ok(p->K_st[i]), "K_st");
+        REQUIRE(gain_ok(p->K_qc[i]), "K_qc");
+        REQUIRE(gain_ok(p->K_st[i]), "K_st");
         /* The gains the step forms: level 1's switching gain in contact, and the
          * authority the same row has out of contact (contact.c). */
         REQUIRE(gain_ok(p->W_eq[i] / p->Ks_eq[i] * p->u_plus), "W_eq/Ks_eq*u_plus");
@@ -132,24 +133,24 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
                 "W_eq/(Ks_eq*K_eq)*u_plus");
         REQUIRE(gain_ok(p->K_st[i] * p->st_int_max), "K_st*st_int_max");
     }
-    REQUIRE(pos_fin(p->K_in) && gain_ok(p->K_in), "K_in");
-    REQUIRE(pos_fin(p->W_in) && gain_ok(p->W_in), "W_in");
+    REQUIRE(pos_gain(p->K_in), "K_in");
+    REQUIRE(pos_gain(p->W_in), "W_in");
     REQUIRE(pos_fin(p->Ks_xy), "Ks_xy");
     REQUIRE(gain_ok(p->W_in / p->Ks_xy * p->u_plus), "W_in/Ks_xy*u_plus");
     REQUIRE(pos_fin(p->K_sp), "K_sp");
-    REQUIRE(nonneg_fin(p->K_t) && gain_ok(p->K_t), "K_t");
+    REQUIRE(gain_ok(p->K_t), "K_t");
     REQUIRE(pos_fin(p->Fxy_eps) && p->Fxy_eps < p->Fxy_max, "Fxy_eps");
     REQUIRE(nonneg_fin(p->in_rate_floor) && p->in_rate_floor < p->Fxy_max, "in_rate_floor");
     REQUIRE(p->track_mask <= 0x3fu, "track_mask");
     /* K_Tv divides K_Tp in the level-2 switching surface. */
-    REQUIRE(pos_fin(p->K_Tv) && gain_ok(p->K_Tv), "K_Tv");
-    REQUIRE(nonneg_fin(p->K_Tp) && gain_ok(p->K_Tp), "K_Tp");
+    REQUIRE(pos_gain(p->K_Tv), "K_Tv");
+    REQUIRE(gain_ok(p->K_Tp), "K_Tp");
     REQUIRE(gain_ok(p->K_Tp / p->K_Tv), "K_Tp/K_Tv");
-    REQUIRE(nonneg_fin(p->u_plus_T) && gain_ok(p->u_plus_T), "u_plus_T");
+    REQUIRE(gain_ok(p->u_plus_T), "u_plus_T");
     REQUIRE(nonneg_fin(p->e_pos_max), "e_pos_max");
     REQUIRE(nonneg_fin(p->e_rot_max), "e_rot_max");
-    REQUIRE(nonneg_fin(p->K_3v) && gain_ok(p->K_3v), "K_3v");
-    REQUIRE(nonneg_fin(p->K_3p) && gain_ok(p->K_3p), "K_3p");
+    REQUIRE(gain_ok(p->K_3v), "K_3v");
+    REQUIRE(gain_ok(p->K_3p), "K_3p");
     for (i = 0; i < n; ++i) REQUIRE(fin(p->q0[i]), "q0");
     /* A round-off-level cut-off inverts the ~1e-16 singular values that the projected
      * tasks carry in floating point (docs/method.md sec. 5): refuse it. */
@@ -166,17 +167,17 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
             "F_contact_off");
     REQUIRE(nonneg_fin(p->t_contact_loss), "t_contact_loss");
     /* speeds and an acceleration the contact targets multiply by gains */
-    REQUIRE(pos_fin(p->v_approach) && gain_ok(p->v_approach), "v_approach");
-    REQUIRE(pos_fin(p->a_approach) && gain_ok(p->a_approach), "a_approach");
+    REQUIRE(pos_gain(p->v_approach), "v_approach");
+    REQUIRE(pos_gain(p->a_approach), "a_approach");
     REQUIRE(pos_fin(p->approach_max), "approach_max");
-    REQUIRE(pos_fin(p->v_retract) && gain_ok(p->v_retract), "v_retract");
+    REQUIRE(pos_gain(p->v_retract), "v_retract");
     REQUIRE(nonneg_fin(p->retract_dist), "retract_dist");
     REQUIRE(nonneg_fin(p->jl_margin), "jl_margin");
-    REQUIRE(pos_fin(p->K_jl) && gain_ok(p->K_jl), "K_jl");
-    REQUIRE(nonneg_fin(p->u_jl) && gain_ok(p->u_jl), "u_jl");
+    REQUIRE(pos_gain(p->K_jl), "K_jl");
+    REQUIRE(gain_ok(p->u_jl), "u_jl");
     REQUIRE(pos_fin(p->K_sj), "K_sj");
     REQUIRE(fin(p->vel_ratio) && p->vel_ratio >= 0.0 && p->vel_ratio <= 1.0, "vel_ratio");
-    REQUIRE(pos_fin(p->qdd_max) && gain_ok(p->qdd_max), "qdd_max");
+    REQUIRE(pos_gain(p->qdd_max), "qdd_max");
     REQUIRE(nonneg_fin(p->v_tcp_max), "v_tcp_max");
     return HPFC_OK;
 }

@@ -237,7 +237,7 @@ static void test_overwritten_context(void **st)
     ctrl_init(&r, &c);
     c.params.qd_ratio = NAN;
     assert_int_equal(hpfc_step(&c, &in, &o), HPFC_E_RANGE);
-    /* a dt that is finite but NaN-compared: the check is NaN-safe on both sides */
+    /* finite dt far outside its bounds on either side */
     ctrl_init(&r, &c);
     in.dt = 1e-300;
     assert_int_equal(hpfc_step(&c, &in, &o), HPFC_E_RANGE);
