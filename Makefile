@@ -45,6 +45,8 @@ dep_files   = $(wildcard $(foreach t,$(1),$(call dep_file,$(t))))
 dep_missing = $(foreach t,$(wildcard $(1)),$(if $(wildcard $(call dep_file,$(t))),,$(t)))
 .PHONY: hpfc-dep-force
 hpfc-dep-force: ;
+# The rule above is this file's first: without this, a plain 'make' would build only it.
+.DEFAULT_GOAL := all
 
 # The layers, each depending only on those above it in this list (README, folder map):
 #   core      include/ src/   libhpfc.a        nothing
@@ -140,7 +142,7 @@ help:
 	@echo "  lint     cppcheck and clang-tidy on the core and the port (docs/static-analysis.md)"
 	@echo "  fuzz     each parser's libFuzzer harness for FUZZ_SECONDS (docs/fuzzing.md)"
 	@echo "  sweep    a parameter sweep: SPEC=tools/sweep/examples/variants.spec (docs/sweep.md)"
-	@echo "  demo     the whole job (approach, patch, retract) on both plants, and E1: results/"
+	@echo "  demo     the whole job (approach, patch, retract) on both plants, E1, a curved part: results/"
 	@echo "  compare  all ten commutation variants on E1, both plants: results/compare.md"
 	@echo "  rt-bench loop wake-up latency at 1 ms (SCHED_FIFO) beside cyclictest, 60 s each"
 	@echo "  toy-demo the ten variants on the ideal toy plant (no simulator needed)"
