@@ -193,7 +193,17 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
     if (!strcmp(key, "thickness")) return num_pos(v, &b->thickness, SC_SIZE_MAX, err, errlen);
     if (!strcmp(key, "scale")) return num_pos(v, &b->mesh_scale, 1e3, err, errlen);
     if (!strcmp(key, "file")) {
-        /* read now, so that its errors carry this line; the shape says which reader */
+        /* read now, so that its errors carry this line; the shape says which reader. A
+         * relative name in a scenario file is the file's neighbour wherever the program
+         * runs (a sweep's job runs in its own directory). */
+        char path[1024];
+        if (v[0] != '/' && s->file_dir[0]) {
+            if (snprintf(path, sizeof path, "%s/%s", s->file_dir, v) >= (int)sizeof path) {
+                msg(err, errlen, "'%s': the path is too long", v);
+                return -1;
+            }
+            v = path;
+        }
         if (b->shape == SIM_SHAPE_HEIGHTFIELD)
             return sim_shape_load_heightfield(&s->scene, b, v, err, errlen);
         if (b->shape == SIM_SHAPE_MESH)
@@ -692,7 +702,35 @@ static char *trim(char *p)
     return p;
 }
 
+/* The directory of a scenario file's path, for the files it names ("." for a bare name). */
+static int set_file_dir(sim_scenario *s, const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    size_t len = slash == NULL ? 1 : slash == path ? 1 : (size_t)(slash - path);
+    if (len >= sizeof s->file_dir) return -1;
+    if (slash == NULL)
+        memcpy(s->file_dir, ".", 2);
+    else if (slash == path)
+        memcpy(s->file_dir, "/", 2);
+    else {
+        memcpy(s->file_dir, path, len);
+        s->file_dir[len] = 0;
+    }
+    return 0;
+}
+
+static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen);
+
 int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errlen)
+{
+    int rc = load_file(s, path, err, errlen);
+    /* what --set names later is the working directory's; all of it, so that a scenario
+     * read from a file compares equal to the same keys given by --set */
+    memset(s->file_dir, 0, sizeof s->file_dir);
+    return rc;
+}
+
+static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen)
 {
     FILE *fp = fopen(path, "r");
     char line[1024], sec[32] = "";
@@ -700,6 +738,11 @@ int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errle
     char e[256];
     if (!fp) {
         msg(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    if (set_file_dir(s, path)) {
+        msg(err, errlen, "%s: the directory's name is too long", path);
+        fclose(fp);
         return -1;
     }
     for (;;) {

@@ -13,6 +13,7 @@
 #include "port_sim.h"
 #include "rt_setup.h"
 #include "rtloop.h"
+#include "shape.h"
 
 /* The ramp of a controlled stop at the end of a run or on a fault, s: hpfc-run's. */
 
@@ -44,7 +45,7 @@ static void log_header(FILE *f, int n)
     fprintf(f, ",fFx,fFy,fFz,fTa,fTb,fTc");
     fprintf(f, ",sigma_z,sigma_a,sigma_b,phi_z,phi_a,phi_b,sigma_in,phi_in,in_active");
     fprintf(f, ",tcp_x,tcp_y,tcp_z,tcp_rx,tcp_ry,tcp_rz,true_Fx,true_Fy,true_Fz");
-    fprintf(f, ",target_contact,obstacle_contact,status,mode,events,limit_flags,jl_mask\n");
+    fprintf(f, ",target_contact,obstacle_contact,status,mode,events,limit_flags,jl_mask,track_err,normal_angle\n");
 }
 
 static void put6(FILE *f, const double *x)
@@ -59,6 +60,7 @@ typedef struct {
     sim_job job;                   /* the reference and the [mode] requests */
     const sim_port *sp;
     const hpfc_chain *cchain;      /* the controller's chain (its soft limits) */
+    const hpfc_chain *achain;      /* the simulated arm's own (the truth) */
     FILE *log;
     int progress;
     sim_result *r;
@@ -66,6 +68,9 @@ typedef struct {
     int oom, had_contact, prev_contact, periods;
     double t_touch, prev_p[3], progress_next;
     double last_Fz, last_Fxy;      /* the measured forces of the last period */
+    double sum_angle;              /* tool axis against the true normal, deg, summed */
+    int n_angle;
+    double err, angle;             /* this period's tracking error (m) and normal angle */
 } sim_ctx;
 
 /* Events, touch, approach speed and limits of one period that ran. */
@@ -98,6 +103,46 @@ static void observe_modes(sim_ctx *x, double t, const hpfc_input *in, const hpfc
     r->final_mode = out->mode;
 }
 
+/* The tracking error, m. On a flat part the paper's: the reference point's distance
+ * from the TCP in the base frame's xy. With the path on the part (reference.frame =
+ * part) the error's component in the tangent plane at the reference point, whose normal
+ * is the reference tool axis: the distance along the surface to first order (the chord
+ * and the arc differ by e^3/(24 R^2), 2e-8 mm for 1 mm on a 100 mm radius), and, unlike
+ * xy, blind to the tool's press into the part and not shrunk where the part is steep. */
+static double track_error(const sim_scenario *sc, const hpfc_input *in, const hpfc_output *out)
+{
+    double e[3], en = 0.0;
+    int i;
+    for (i = 0; i < 3; ++i) e[i] = in->ref.pose.p[i] - out->tcp.p[i];
+    if (!sc->ref_on_part) return hypot(e[0], e[1]);
+    for (i = 0; i < 3; ++i) en += e[i] * in->ref.pose.R[i][2];
+    for (i = 0; i < 3; ++i) e[i] -= en * in->ref.pose.R[i][2];
+    return sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+}
+
+/* The angle, deg, between the true tool axis (the arm's forward kinematics at the
+ * plant's joints) and the true inward surface normal of the target under the TCP (for a
+ * box, its top face's). -1 when there is no target then or the TCP's foot is off it. */
+static double normal_angle(const sim_ctx *x, const hpfc_pose *tcp)
+{
+    const sim_scene *s = &x->sp->scene;
+    const sim_plant_state *ps = &x->sp->ps;
+    hpfc_pose T;
+    double tw[6], n[3], c = 0.0;
+    int i;
+    if (!sim_body_present(&s->target, ps->t)) return -1.0;
+    sim_body_pose(&s->target, ps->t, &T, tw);
+    if (s->target.shape == SIM_SHAPE_BOX) {
+        for (i = 0; i < 3; ++i) n[i] = T.R[i][2];
+    } else {
+        sim_surface f;
+        if (!sim_shape_surface(s, &s->target, &T, tcp->p, &f)) return -1.0;
+        for (i = 0; i < 3; ++i) n[i] = f.n[i];
+    }
+    for (i = 0; i < 3; ++i) c -= tcp->R[i][2] * n[i];
+    return 57.29577951308232 * acos(fmax(-1.0, fmin(1.0, c)));
+}
+
 /* The paper's metrics, the tracking error and the true contact forces of one period. */
 static void observe_metrics(sim_ctx *x, double t, const hpfc_input *in, const hpfc_output *out)
 {
@@ -106,13 +151,26 @@ static void observe_metrics(sim_ctx *x, double t, const hpfc_input *in, const hp
     sim_result *r = x->r;
     const double Fz_ref = sc->params.Fz_ref;
     double Fxy = sqrt(in->wrench[0] * in->wrench[0] + in->wrench[1] * in->wrench[1]);
-    double err_xy = hypot(in->ref.pose.p[0] - out->tcp.p[0], in->ref.pose.p[1] - out->tcp.p[1]);
+    double err_xy = track_error(sc, in, out);
+    hpfc_pose tcp_true;
     int use_ert = 1, i;
     for (i = 0; i < sc->n_obst_area; ++i) {
         const double *a = sc->obst_area[i];
         if (in->ref.pose.p[0] >= a[0] && in->ref.pose.p[0] <= a[2] && in->ref.pose.p[1] >= a[1] &&
             in->ref.pose.p[1] <= a[3])
             use_ert = 0;
+    }
+    x->err = err_xy;
+    x->angle = -1.0;
+    if (hpfc_kin_fk(x->achain, ps->q, &tcp_true) == HPFC_OK) {
+        /* the true force on the tool across its true axis: the lateral force on any part */
+        double f[3], fa = 0.0, fl;
+        x->angle = normal_angle(x, &tcp_true);
+        for (i = 0; i < 3; ++i) f[i] = ps->contact_F[i] + ps->obstacle_F[i];
+        for (i = 0; i < 3; ++i) fa += f[i] * tcp_true.R[i][2];
+        for (i = 0; i < 3; ++i) f[i] -= fa * tcp_true.R[i][2];
+        fl = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+        if (fl > r->max_F_lat_true) r->max_F_lat_true = fl;
     }
     x->last_Fz = in->wrench[2];
     x->last_Fxy = Fxy;
@@ -131,6 +189,11 @@ static void observe_metrics(sim_ctx *x, double t, const hpfc_input *in, const hp
         if (t >= 1.0) {
             double a = fmax(fabs(out->sigma_eq[1]), fabs(out->sigma_eq[2]));
             if (a > r->max_abs_Tab_after) r->max_abs_Tab_after = a;
+        }
+        if (ps->target_contact && x->angle >= 0.0) {
+            x->sum_angle += x->angle;
+            x->n_angle++;
+            if (x->angle > r->max_normal_angle) r->max_normal_angle = x->angle;
         }
     }
     {
@@ -176,7 +239,8 @@ static void log_period(const sim_ctx *x, double t, const hpfc_input *in, const h
     fprintf(log, ",%.12g,%.12g,%.12g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%d", out->tcp.p[0],
             out->tcp.p[1], out->tcp.p[2], w[0], w[1], w[2], ps->contact_F[0], ps->contact_F[1],
             ps->contact_F[2], ps->target_contact, ps->obstacle_contact, (int)out->status);
-    fprintf(log, ",%d,%u,%u,%u\n", (int)out->mode, out->events, out->limit_flags, out->jl_mask);
+    fprintf(log, ",%d,%u,%u,%u,%.9g,%.9g\n", (int)out->mode, out->events, out->limit_flags,
+            out->jl_mask, x->err, x->angle);
 }
 
 /* The observer of every cycle: only the periods in which the controller ran are logged
@@ -284,6 +348,7 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
     x.sc = sc;
     x.sp = &sp;
     x.cchain = &cchain;
+    x.achain = &chain;
     x.log = log;
     x.progress = progress;
     x.r = r;
@@ -311,6 +376,8 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
         port.ops->close(&port);
         return -1;
     }
+    r->mean_normal_angle = x.n_angle > 0 ? x.sum_angle / x.n_angle : (double)NAN;
+    if (x.n_angle == 0) r->max_normal_angle = (double)NAN;
     metrics_finish(&mt, &r->m);
     metrics_free(&mt);
     port.ops->close(&port);
@@ -340,9 +407,12 @@ void sim_result_json(FILE *f, const sim_scenario *sc, const sim_result *r)
     json_number(&w, "max_ERT", m->max_ERT, 6);
     json_number(&w, "max_F_xy", m->max_F_xy, 6);
     json_number(&w, "max_F_xy_true", r->max_F_xy_true, 6);
+    json_number(&w, "max_F_lat_true", r->max_F_lat_true, 6);
     json_number(&w, "max_sigma_in", m->max_sigma_in, 6);
     json_int(&w, "active_phases", m->active_phases);
     json_int(&w, "contact_losses", r->contact_losses);
+    json_number(&w, "normal_angle_mean", r->mean_normal_angle, 6);
+    json_number(&w, "normal_angle_max", r->max_normal_angle, 6);
     json_number(&w, "t_settle", r->t_settle, 6);
     json_number(&w, "max_dFz_after", r->max_dFz_after, 6);
     json_number(&w, "max_abs_Tab_after", r->max_abs_Tab_after, 6);

@@ -23,8 +23,15 @@ typedef struct {
     double wall_seconds;
     metrics_result m;
     int contact_losses;          /**< target contact lost after the first contact */
+    double mean_normal_angle;    /**< tool axis against the part's true normal under the
+                                      TCP while in contact, mean and max, deg (NaN: never
+                                      measured) */
+    double max_normal_angle;
     int vel_clamps;              /**< periods a joint velocity command hit its limit */
     double max_F_xy_true;        /**< from the plant's true contact force, N */
+    double max_F_lat_true;       /**< the same force's component across the true tool
+                                      axis (on a curved part the lateral force, where
+                                      base xy holds part of the normal force), N */
     double max_abs_Tab_after;    /**< max |Ta|,|Tb| after the first second, N mm */
     double t_settle;             /**< first |Fz - Fz_ref| < 1.5 N, s; -1 never */
     double max_dFz_after;        /**< max |Fz - Fz_ref| from t_settle + 1 s, N */

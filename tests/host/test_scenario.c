@@ -1,6 +1,7 @@
 /* Scenario files: the shipped ones load and pass their checks; every kind of bad input
  * (a number outside its grammar or its range, a bad list) is an error that names the
- * file, the line and the key; --set overrides reach every section. */
+ * file, the line and the key; --set overrides reach every section; a part's file is
+ * found beside the scenario file. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -279,6 +280,35 @@ static void test_q0_moves_work_frame(void **st)
     assert_true(fabs(sc.scene.target.center[0] - (tcp.p[0] + 0.08)) < 1e-12);
 }
 
+/* A part's file named in a scenario file is relative to that file's directory, from any
+ * working directory (a sweep's job runs in its own); given by --set, it is relative to
+ * the working directory. */
+static void test_file_beside_scenario(void **st)
+{
+    char hf[300], cwd[1024];
+    FILE *f;
+    (void)st;
+    snprintf(hf, sizeof hf, "%s/hf.csv", tmp_dir);
+    f = fopen(hf, "w");
+    assert_non_null(f);
+    fputs("0,0,0\n0,0.001,0\n0,0,0\n", f);
+    fclose(f);
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    assert_int_equal(chdir("/"), 0);
+    if (load_text("[target]\nshape = heightfield\nsize = 0.2 0.2 0.02\nfile = hf.csv\n"))
+        fail_msg("%s", err);
+    assert_int_equal(sc.scene.target.hf_nx, 3);
+    assert_int_equal(sc.scene.target.hf_ny, 3);
+    assert_true(sc.scene.pool.hf[sc.scene.target.hf_off + 4] == 0.001);
+    /* --set: the working directory's (here /, where there is no hf.csv) */
+    assert_int_equal(sim_scenario_set(&sc, "target.file=hf.csv", err, sizeof err), -1);
+    assert_non_null(strstr(err, "hf.csv"));
+    assert_int_equal(chdir(tmp_dir), 0);
+    if (sim_scenario_set(&sc, "target.file=hf.csv", err, sizeof err)) fail_msg("%s", err);
+    assert_int_equal(chdir(cwd), 0);
+    remove(hf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -288,6 +318,7 @@ int main(void)
         cmocka_unit_test(test_number_rules),
         cmocka_unit_test(test_waypoint_path),
         cmocka_unit_test(test_q0_moves_work_frame),
+        cmocka_unit_test(test_file_beside_scenario),
     };
     return cmocka_run_group_tests(tests, make_tmp, remove_tmp);
 }
