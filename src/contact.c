@@ -150,8 +150,13 @@ void hpfc_contact_targets(const hpfc_contact_state *s, const hpfc_params *p,
     }
     acc[0] = clamp(a_z, p->a_approach);
 
-    /* Orientation error R0 R' as a rotation vector, expressed in the tool frame. */
-    hpfc_rot_err((const double(*)[3])s->R0, R, e);
+    /* Orientation error R0 R' as a rotation vector, expressed in the tool frame. An
+     * approach with approach_align aims at the reference's orientation instead, so that
+     * on a curved part the face arrives square to the surface, not on its rim. */
+    if (s->mode == HPFC_MODE_APPROACH && p->approach_align != 0.0 && in->ref != NULL)
+        hpfc_rot_err((const double(*)[3])in->ref->R, R, e);
+    else
+        hpfc_rot_err((const double(*)[3])s->R0, R, e);
     for (i = 0; i < 2; ++i) {
         et[i] = R[0][i] * e[0] + R[1][i] * e[1] + R[2][i] * e[2];
         acc[1 + i] = clamp(p->K_Tp * et[i] - p->K_Tv * w_xy[i], a_rot[i]);

@@ -17,6 +17,7 @@ extern "C" {
 typedef struct {
     double Fz;                 /**< filtered normal force, N */
     const hpfc_pose *tcp;      /**< TCP pose (base frame) at this period's q */
+    const hpfc_pose *ref;      /**< level 2's reference pose this period (approach_align) */
     double dt;                 /**< s */
     int first;                 /**< 1 on the controller's first period */
 } hpfc_contact_in;
@@ -29,8 +30,9 @@ unsigned hpfc_contact_update(hpfc_contact_state *s, const hpfc_params *p,
 
 /** Level-1 targets out of contact: the tool-z acceleration and the angular accelerations
  *  about tool x and y (rad/s^2) that regulate the speed (APPROACH, RETRACT) or hold the
- *  position (FREE) and hold the latched orientation, each bounded by the authority the
- *  same row has in contact. v_z and w_xy are the measured tool-frame rates. */
+ *  position (FREE) and hold the latched orientation (APPROACH with approach_align: turn
+ *  to the reference's), each bounded by the authority the same row has in contact. v_z
+ *  and w_xy are the measured tool-frame rates. */
 void hpfc_contact_targets(const hpfc_contact_state *s, const hpfc_params *p,
                           const hpfc_contact_in *in, double v_z, const double w_xy[2],
                           double acc[3]);

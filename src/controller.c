@@ -346,6 +346,24 @@ static int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dr
     return rows;
 }
 
+/* In contact the tilt rows regulate torques, which appear only once the face has tilted
+ * against the surface: on a curved part the tool turns late, by the lag of that loop.
+ * The reference's angular acceleration about tool x and y is how fast the surface turns
+ * under a path that follows its normal (reference.frame = part); added to the tilt rows'
+ * demand, scaled by ff_tilt, the face turns with the surface and the sliding mode
+ * corrects the rest. A reference of fixed orientation adds nothing (docs/method.md,
+ * sec. 2.6). */
+static void tilt_feedforward(const hpfc_ctrl *c, const double ddref[6], double *b1)
+{
+    const hpfc_params *p = &c->params;
+    const double(*R)[3] = (const double(*)[3])c->work.kin.tcp.R;
+    int i;
+    for (i = 0; i < 2; ++i) {
+        const double dw = R[0][i] * ddref[3] + R[1][i] * ddref[4] + R[2][i] * ddref[5];
+        b1[1 + i] += p->ff_tilt * p->K_eq[1 + i] * dw;
+    }
+}
+
 static double residual(const hpfc_mat *A, const double *b, const double *x)
 {
     double s2 = 0.0;
@@ -483,6 +501,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     /* The mode decides what level 1 regulates; a touch restarts the integrals. */
     ci.Fz = F[2];
     ci.tcp = &w->kin.tcp;
+    ci.ref = &in->ref.pose;
     ci.dt = in->dt;
     ci.first = !s->started;
     out->events = hpfc_contact_update(&s->contact, p, &ci);
@@ -494,6 +513,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 
     /* Lines 7-10 and 15-16: level 1. */
     rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A, b1);
+    if (s->contact.mode == HPFC_MODE_CONTACT) tilt_feedforward(c, ddref, b1);
     out->rows1 = rows1;
     if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return refuse(c, out, HPFC_E_RANGE);
     for (i = 0; i < n; ++i) qdd[i] = 0.0;

@@ -47,6 +47,7 @@ void hpfc_params_default(hpfc_params *p)
     p->Fxy_eps = 1e-6;
     /* not in the paper: see docs/params.md (friction reversing at a stop) */
     p->in_rate_floor = 5.0;
+    p->ff_tilt = 0.25;
     p->track_mask = HPFC_TRACK_X | HPFC_TRACK_Y | HPFC_TRACK_RZ;
     p->K_Tv = 5.0;
     p->K_Tp = 3.0;
@@ -70,6 +71,7 @@ void hpfc_params_default(hpfc_params *p)
     p->v_approach = 0.01;
     p->a_approach = 0.05;
     p->approach_max = 0.1;
+    p->approach_align = 0.0;
     p->v_retract = 0.02;
     p->retract_dist = 0.02;
     p->jl_margin = 0.1;
@@ -146,6 +148,7 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(gain_ok(p->K_t), "K_t");
     REQUIRE(pos_fin(p->Fxy_eps) && p->Fxy_eps < p->Fxy_max, "Fxy_eps");
     REQUIRE(nonneg_fin(p->in_rate_floor) && p->in_rate_floor < p->Fxy_max, "in_rate_floor");
+    REQUIRE(p->ff_tilt >= 0.0 && p->ff_tilt <= 1.0, "ff_tilt");
     REQUIRE(p->track_mask <= 0x3fu, "track_mask");
     /* K_Tv divides K_Tp in the level-2 switching surface. */
     REQUIRE(pos_gain(p->K_Tv), "K_Tv");
@@ -175,6 +178,7 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(pos_gain(p->v_approach), "v_approach");
     REQUIRE(pos_gain(p->a_approach), "a_approach");
     REQUIRE(pos_fin(p->approach_max), "approach_max");
+    REQUIRE(p->approach_align == 0.0 || p->approach_align == 1.0, "approach_align");
     REQUIRE(pos_gain(p->v_retract), "v_retract");
     REQUIRE(nonneg_fin(p->retract_dist), "retract_dist");
     REQUIRE(nonneg_fin(p->jl_margin), "jl_margin");

@@ -72,6 +72,10 @@ typedef struct {
     double in_rate_floor;   /**< the rate term K_in dFxy of phi_in counts only while
                                  Fxy >= this, N (default 5: above polishing friction); 0 is the
                                  paper's phi_in. docs/params.md: friction reversing */
+    double ff_tilt;         /**< in contact, the reference's angular acceleration about
+                                 tool x, y fed to the tilt rows, times this, in [0, 1] (0.25;
+                                 0 is the paper's level 1): the turn of a curved surface
+                                 under a path along its normal. docs/method.md sec. 2.6 */
     /* level 2 */
     unsigned track_mask;    /**< HPFC_TRACK_* bits; default X|Y|RZ (the paper) */
     double K_Tv;            /**< velocity gain, 1/s (5.0) */
@@ -100,6 +104,9 @@ typedef struct {
     double v_approach;      /**< approach speed along tool z, m/s (0.01) */
     double a_approach;      /**< bound on tool-z acceleration out of contact, m/s^2 (0.05) */
     double approach_max;    /**< an approach travelling this far finds no surface, m (0.1) */
+    double approach_align;  /**< 1: an approach turns the tool to the reference's
+                                 orientation (a curved part's normal); 0: it holds the
+                                 orientation it began with (0, as before it existed) */
     double v_retract;       /**< retract speed, m/s (0.02) */
     double retract_dist;    /**< retract this far past lift-off, then hold, m (0.02) */
     /* joint limits (not in the paper: docs/joint-limits.md) */

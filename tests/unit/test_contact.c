@@ -1,8 +1,9 @@
 /* The contact mode machine (contact.h) on its own and inside hpfc_step: thresholds with
  * their hysteresis and dwell, bounded approach travel, retract distance from lift-off,
  * which requests apply when, bounded targets out of contact, the super-twisting
- * integrals frozen outside contact and restarted at each touch, and the touch phase of
- * the second-order variants (tanh until the force is within K_ss of its reference). */
+ * integrals frozen outside contact and restarted at each touch, the touch phase of the
+ * second-order variants (tanh until the force is within K_ss of its reference), and an
+ * approach turning the tool to the reference's orientation (approach_align). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -201,6 +202,63 @@ static void test_targets_bounded(void **st)
     assert_true(fabs(acc[0]) < 1e-15 && fabs(acc[1]) < 1e-15 && fabs(acc[2]) < 1e-15);
 }
 
+/* An approach with approach_align turns the tool towards the reference's orientation
+ * (a curved part's normal) at the PD law's rate, bounded as before; without it, out of
+ * APPROACH, or with no reference it holds the latched orientation. The tool is turned
+ * by th about its own x from the reference: the error R_ref R' is -th about tool x. */
+static void test_approach_align(void **st)
+{
+    hpfc_params p;
+    hpfc_contact_state s;
+    hpfc_contact_in in;
+    hpfc_pose ref;
+    double acc[3], w[2] = {0.0, 0.0}, a_rot, th, c, sn;
+    int k;
+    (void)st;
+    hpfc_params_default(&p);
+    assert_true(p.approach_align == 0.0);
+    p.approach_align = 1.0;
+    a_rot = p.u_plus * p.W_eq[1] / (p.Ks_eq[1] * p.K_eq[1]);
+    for (k = -4; k <= 4; ++k) {
+        th = 0.05 * k;
+        c = cos(th);
+        sn = sin(th);
+        memset(&s, 0, sizeof s);
+        cin(&in, 0.0, 0.0, 1);
+        ref = tcp;                      /* tool down */
+        /* tcp.R = ref.R Rx(th) */
+        tcp.R[0][1] = 0.0; tcp.R[0][2] = 0.0;
+        tcp.R[1][1] = -c; tcp.R[1][2] = sn;
+        tcp.R[2][1] = -sn; tcp.R[2][2] = -c;
+        (void)hpfc_contact_update(&s, &p, &in);
+        assert_int_equal(s.mode, HPFC_MODE_APPROACH);
+        in.ref = &ref;
+        hpfc_contact_targets(&s, &p, &in, p.v_approach, w, acc);
+        {
+            double want = -p.K_Tp * th;
+            if (want > a_rot) want = a_rot;
+            if (want < -a_rot) want = -a_rot;
+            assert_true(fabs(acc[1] - want) < 1e-12);
+            assert_true(fabs(acc[2]) < 1e-12);
+        }
+        /* the orientation it began with, held: no turn */
+        p.approach_align = 0.0;
+        hpfc_contact_targets(&s, &p, &in, p.v_approach, w, acc);
+        assert_true(fabs(acc[1]) < 1e-12 && fabs(acc[2]) < 1e-12);
+        p.approach_align = 1.0;
+        in.ref = NULL;
+        hpfc_contact_targets(&s, &p, &in, p.v_approach, w, acc);
+        assert_true(fabs(acc[1]) < 1e-12 && fabs(acc[2]) < 1e-12);
+        in.ref = &ref;
+        s.mode = HPFC_MODE_FREE;
+        hpfc_contact_targets(&s, &p, &in, 0.0, w, acc);
+        assert_true(fabs(acc[1]) < 1e-12 && fabs(acc[2]) < 1e-12);
+    }
+    /* only 0 and 1 are settings */
+    p.approach_align = 0.5;
+    assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
+}
+
 /* In hpfc_step: approach at v_approach from rest, touch, the integrals frozen while
  * approaching and restarted at the touch. */
 static void test_step_modes_and_integrals(void **st)
@@ -307,6 +365,7 @@ int main(void)
         cmocka_unit_test(test_approach_travel_bounded),
         cmocka_unit_test(test_requests),
         cmocka_unit_test(test_targets_bounded),
+        cmocka_unit_test(test_approach_align),
         cmocka_unit_test(test_step_modes_and_integrals),
         cmocka_unit_test(test_touch_phase),
     };

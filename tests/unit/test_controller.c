@@ -1,7 +1,8 @@
 /* hpfc_step against the definitions of docs/method.md: level 1 solved exactly when its
  * active rows have full rank, the lower levels only in its null space, level 3 leaving
  * levels 1-2 untouched, the inequality using no rank while inactive, rank loss at a
- * singular configuration, and every input error answered with zero acceleration. */
+ * singular configuration, every input error answered with zero acceleration, and the
+ * tilt feed-forward of a turning reference. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -580,6 +581,61 @@ static void test_rebias_without_spike(void **st)
     }
 }
 
+/* The tilt feed-forward (docs/method.md sec. 2.6): in contact, a reference angular
+ * acceleration about the tool's x adds ff_tilt times it to the tool's angular
+ * acceleration about x, exactly (level 1 is solved exactly; the lower levels act in its
+ * null space), and nothing about y or along z; a reference of constant orientation
+ * gives the same command, bit for bit, whatever ff_tilt. */
+static void test_tilt_feedforward(void **st)
+{
+    hpfc_chain ch;
+    hpfc_params p;
+    static hpfc_ctrl c0, c1;
+    static hpfc_kin kin;
+    hpfc_input in;
+    hpfc_output o0, o1;
+    double d[7], dz = 0.0, da = 0.0, db = 0.0;
+    int i, k;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&ch), HPFC_OK);
+    hpfc_params_default(&p);
+    assert_true(p.ff_tilt == 0.25);
+    assert_int_equal(hpfc_init(&c1, &ch, &p, NULL), HPFC_OK);
+    p.ff_tilt = 0.0;
+    assert_int_equal(hpfc_init(&c0, &ch, &p, NULL), HPFC_OK);
+    memset(&in, 0, sizeof in);
+    memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+    assert_int_equal(hpfc_kin_fk(&ch, in.q, &in.ref.pose), HPFC_OK);
+    in.ref.flags = HPFC_REF_HAS_TWIST | HPFC_REF_HAS_ACCEL;
+    in.dt = p.Ts;
+    in.wrench[2] = 15.0;
+    for (k = 0; k < 3; ++k) {
+        assert_int_equal(hpfc_step(&c0, &in, &o0), HPFC_OK);
+        assert_int_equal(hpfc_step(&c1, &in, &o1), HPFC_OK);
+        assert_int_equal(o1.mode, HPFC_MODE_CONTACT);
+        assert_memory_equal(o0.qdd_c, o1.qdd_c, sizeof o0.qdd_c);
+    }
+    /* 1 rad/s^2 about the tool's x, base frame */
+    assert_int_equal(hpfc_kin_eval(&ch, in.q, &kin), HPFC_OK);
+    for (i = 0; i < 3; ++i) in.ref.accel[3 + i] = kin.tcp.R[i][0];
+    assert_int_equal(hpfc_step(&c0, &in, &o0), HPFC_OK);
+    assert_int_equal(hpfc_step(&c1, &in, &o1), HPFC_OK);
+    assert_true(o1.res[0] < 1e-9 && o0.res[0] < 1e-9);
+    for (i = 0; i < 7; ++i) d[i] = o1.qdd_c[i] - o0.qdd_c[i];
+    for (i = 0; i < 7; ++i) {
+        dz += kin.Jn[2][i] * d[i];
+        da += kin.Jn[3][i] * d[i];
+        db += kin.Jn[4][i] * d[i];
+    }
+    assert_true(fabs(da - 0.25) < 1e-9);
+    assert_true(fabs(db) < 1e-9 && fabs(dz) < 1e-9);
+    /* only 0 to 1 */
+    p.ff_tilt = 1.5;
+    assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
+    p.ff_tilt = -0.1;
+    assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -592,6 +648,7 @@ int main(void)
         cmocka_unit_test(test_first_step_and_rates),
         cmocka_unit_test(test_super_twisting_state),
         cmocka_unit_test(test_rebias_without_spike),
+        cmocka_unit_test(test_tilt_feedforward),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

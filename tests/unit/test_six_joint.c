@@ -588,6 +588,14 @@ static void rebuild(const hpfc_chain *c, const hpfc_params *p, const hpfc_input 
         else fail_msg("rebuild: tanh and sign only");
         for (j = 0; j < NJ; ++j) L->A1[i][j] = p->K_eq[i] * Jn[2 + i][j];
         L->b1[i] = -(p->W_eq[i] / p->Ks_eq[i]) * p->u_plus * s;
+        /* the tilt rows' feed-forward of the reference's angular acceleration about tool
+         * x, y (docs/method.md sec. 2.6); the states are in contact */
+        if (i > 0) {
+            double dw = 0.0;
+            assert_int_equal(o2->mode, HPFC_MODE_CONTACT);
+            for (a = 0; a < 3; ++a) dw += k.tcp.R[a][i - 1] * in2->ref.accel[3 + a];
+            L->b1[i] += p->ff_tilt * p->K_eq[i] * dw;
+        }
     }
     {
         const double fxy = hypot(F[0], F[1]);
