@@ -1,8 +1,10 @@
 #!/bin/sh
 # make demo: the whole polishing job (sim/scenarios/demo_patch.ini: free air, approach,
-# spiral patch with a 1 kg tool, retract) on both plants, and the paper's E1 with
-# tanh/tanhp on the ODE plant. Each run gets a results folder with the log, the metrics
-# and the plots; a summary table of the job's metrics ends the output.
+# spiral patch with a 1 kg tool, retract) on both plants, the paper's E1 with
+# tanh/tanhp on the ODE plant, and a raster over a curved part (a 100 mm cylinder,
+# sim/scenarios/cylinder_raster.ini) on the CVODE plant. Each run gets a results folder
+# with the log, the metrics and the plots (the curved run also the path on the part and
+# its angle to the normal); a summary table of the runs' metrics ends the output.
 # Usage: tools/demo.sh BUILD_DIR [RESULTS_ROOT]
 set -eu
 build=${1:-build}
@@ -11,7 +13,8 @@ rc=0
 # name scenario plant
 runs="demo_patch_ode:sim/scenarios/demo_patch.ini:ode
 demo_patch_cvode:sim/scenarios/demo_patch.ini:cvode
-e1_ode_tanh_tanhp:sim/scenarios/e1_circle_obstacle.ini:ode"
+e1_ode_tanh_tanhp:sim/scenarios/e1_circle_obstacle.ini:ode
+cylinder_raster_cvode:sim/scenarios/cylinder_raster.ini:cvode"
 for r in $runs; do
   name=${r%%:*}; rest=${r#*:}; scen=${rest%%:*}; plant=${rest#*:}
   out=$root/$name
@@ -20,11 +23,18 @@ for r in $runs; do
   "$build/hpfc-sim" "$scen" --plant "$plant" --quiet --log "$out/log.csv" \
     > "$out/metrics.json" || rc=$?
   gnuplot -e "log='$out/log.csv'; outdir='$out'; Fzref=15; Fxymax=20" tools/plot/run_plots.gp
-  echo "  log $out/log.csv, metrics $out/metrics.json, plots $out/{constraints,path,force}.png"
+  if [ "$name" = cylinder_raster_cvode ]; then
+    # the cylinder of the scenario's [target]: centre (work frame) and radius
+    gnuplot -e "log='$out/log.csv'; outdir='$out'; cx=0; cy=0.065; cz=-0.112583; R=0.1; Fzref=15" \
+      tools/plot/part_plots.gp
+    echo "  log $out/log.csv, metrics $out/metrics.json, plots $out/{constraints,path,force,part,normal}.png"
+  else
+    echo "  log $out/log.csv, metrics $out/metrics.json, plots $out/{constraints,path,force}.png"
+  fi
 done
 echo
 # One JSON object per run: the metrics a user looks at first, one column per run.
-keys="status contacts losses_detected retracted t_first_contact max_Fz_touch TEC CCA E_eq_z E_eq_ab ERT max_F_xy_true max_dFz_after final_mode"
+keys="status contacts losses_detected retracted t_first_contact max_Fz_touch TEC CCA E_eq_z E_eq_ab ERT max_F_xy_true max_F_lat_true normal_angle_mean normal_angle_max max_dFz_after final_mode"
 printf '  %-16s' metric; for r in $runs; do printf ' %-18s' "${r%%:*}"; done; echo
 for k in $keys; do
   printf '  %-16s' "$k"

@@ -55,10 +55,12 @@ static int load_text(const char *text)
 static void test_shipped(void **st)
 {
     const char *files[] = {"sim/scenarios/e1_circle_obstacle.ini", "sim/scenarios/e2_dynamic.ini",
-                           "sim/scenarios/e3_fast_target.ini", "sim/scenarios/sphere_circle.ini"};
+                           "sim/scenarios/e3_fast_target.ini", "sim/scenarios/sphere_circle.ini",
+                           "sim/scenarios/cylinder_raster.ini", "sim/scenarios/sphere_spiral.ini",
+                           "sim/scenarios/fillet_raster.ini", "sim/scenarios/freeform_raster.ini"};
     int i;
     (void)st;
-    for (i = 0; i < 4; ++i) {
+    for (i = 0; i < 8; ++i) {
         assert_int_equal(sim_scenario_default(&sc, err, sizeof err), 0);
         if (sim_scenario_load(&sc, files[i], err, sizeof err)) fail_msg("%s", err);
         if (sim_scenario_check(&sc, err, sizeof err)) fail_msg("%s", err);
