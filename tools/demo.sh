@@ -35,9 +35,9 @@ done
 echo
 # One JSON object per run: the metrics a user looks at first, one column per run.
 keys="status contacts losses_detected retracted t_first_contact max_Fz_touch TEC CCA E_eq_z E_eq_ab ERT max_F_xy_true max_F_lat_true normal_angle_mean normal_angle_max max_dFz_after final_mode"
-printf '  %-16s' metric; for r in $runs; do printf ' %-18s' "${r%%:*}"; done; echo
+printf '  %-18s' metric; for r in $runs; do printf ' %-18s' "${r%%:*}"; done; echo
 for k in $keys; do
-  printf '  %-16s' "$k"
+  printf '  %-18s' "$k"
   for r in $runs; do
     v=$(tr -d '{}\n' < "$root/${r%%:*}/metrics.json" | tr ',' '\n' | sed -n "s/^\"$k\":\"\{0,1\}\([^\"]*\)\"\{0,1\}$/\1/p")
     printf ' %-18s' "${v:--}"
