@@ -351,16 +351,24 @@ static int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dr
  * The reference's angular acceleration about tool x and y is how fast the surface turns
  * under a path that follows its normal (reference.frame = part); added to the tilt rows'
  * demand, scaled by ff_tilt, the face turns with the surface and the sliding mode
- * corrects the rest. A reference of fixed orientation adds nothing (docs/method.md,
- * sec. 2.6). */
-static void tilt_feedforward(const hpfc_ctrl *c, const double ddref[6], double *b1)
+ * corrects the rest. Only a reference that gives its acceleration is planned enough to
+ * be followed (a backward difference of a jittery orientation is noise times 1/dt^2),
+ * and never beyond the row's own authority in contact, the bound of the out-of-contact
+ * targets. A reference of fixed orientation adds nothing (docs/method.md sec. 2.6). */
+static void tilt_feedforward(const hpfc_ctrl *c, const hpfc_input *in, const double ddref[6],
+                             double *b1)
 {
     const hpfc_params *p = &c->params;
     const double(*R)[3] = (const double(*)[3])c->work.kin.tcp.R;
     int i;
+    if (!(in->ref.flags & HPFC_REF_HAS_ACCEL)) return;
     for (i = 0; i < 2; ++i) {
-        const double dw = R[0][i] * ddref[3] + R[1][i] * ddref[4] + R[2][i] * ddref[5];
-        b1[1 + i] += p->ff_tilt * p->K_eq[1 + i] * dw;
+        const int r = 1 + i;
+        const double a_max = p->u_plus * p->W_eq[r] / (p->Ks_eq[r] * p->K_eq[r]);
+        double a = p->ff_tilt * (R[0][i] * ddref[3] + R[1][i] * ddref[4] + R[2][i] * ddref[5]);
+        if (a > a_max) a = a_max;
+        if (a < -a_max) a = -a_max;
+        b1[r] += p->K_eq[r] * a;
     }
 }
 
@@ -513,7 +521,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 
     /* Lines 7-10 and 15-16: level 1. */
     rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A, b1);
-    if (s->contact.mode == HPFC_MODE_CONTACT) tilt_feedforward(c, ddref, b1);
+    if (s->contact.mode == HPFC_MODE_CONTACT) tilt_feedforward(c, in, ddref, b1);
     out->rows1 = rows1;
     if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return refuse(c, out, HPFC_E_RANGE);
     for (i = 0; i < n; ++i) qdd[i] = 0.0;

@@ -629,6 +629,29 @@ static void test_tilt_feedforward(void **st)
     }
     assert_true(fabs(da - 0.25) < 1e-9);
     assert_true(fabs(db) < 1e-9 && fabs(dz) < 1e-9);
+    /* 10 rad/s^2: the feed-forward stops at the row's authority u+ W / (Ks K) */
+    for (i = 0; i < 3; ++i) in.ref.accel[3 + i] = 10.0 * kin.tcp.R[i][0];
+    assert_int_equal(hpfc_step(&c0, &in, &o0), HPFC_OK);
+    assert_int_equal(hpfc_step(&c1, &in, &o1), HPFC_OK);
+    for (i = 0, da = 0.0; i < 7; ++i) da += kin.Jn[3][i] * (o1.qdd_c[i] - o0.qdd_c[i]);
+    assert_true(fabs(da - p.u_plus * p.W_eq[1] / (p.Ks_eq[1] * p.K_eq[1])) < 1e-9);
+    /* a turning reference without its acceleration (backward differences): nothing fed */
+    in.ref.flags = HPFC_REF_HAS_TWIST;
+    for (k = 1; k <= 3; ++k) {
+        double wv[3] = {0.0, 0.0, 0.0}, Rw[3][3];
+        int a, b2, m;
+        wv[0] = 0.01 * k;
+        hpfc_rot_exp(wv, Rw);
+        for (a = 0; a < 3; ++a)
+            for (b2 = 0; b2 < 3; ++b2) {
+                double v = 0.0;
+                for (m = 0; m < 3; ++m) v += Rw[a][m] * kin.tcp.R[m][b2];
+                in.ref.pose.R[a][b2] = v;
+            }
+        assert_int_equal(hpfc_step(&c0, &in, &o0), HPFC_OK);
+        assert_int_equal(hpfc_step(&c1, &in, &o1), HPFC_OK);
+        assert_memory_equal(o0.qdd_c, o1.qdd_c, sizeof o0.qdd_c);
+    }
     /* only 0 to 1 */
     p.ff_tilt = 1.5;
     assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);

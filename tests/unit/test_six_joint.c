@@ -593,8 +593,10 @@ static void rebuild(const hpfc_chain *c, const hpfc_params *p, const hpfc_input 
         if (i > 0) {
             double dw = 0.0;
             assert_int_equal(o2->mode, HPFC_MODE_CONTACT);
+            const double a_max = p->u_plus * p->W_eq[i] / (p->Ks_eq[i] * p->K_eq[i]);
             for (a = 0; a < 3; ++a) dw += k.tcp.R[a][i - 1] * in2->ref.accel[3 + a];
-            L->b1[i] += p->ff_tilt * p->K_eq[i] * dw;
+            dw = fmin(a_max, fmax(-a_max, p->ff_tilt * dw));
+            L->b1[i] += p->K_eq[i] * dw;
         }
     }
     {
