@@ -38,30 +38,21 @@ if tools/sweep/sweep run tools/sweep/examples/curved.spec --hpfc-sim "$sim" --ou
 else
   ko "sweep of 4 curved parts x 2 plants x 2 periods ran ($(tail -1 "$tmp/log"))"
 fi
-# One line per bound broken; "rows N" last.
-"$py" - "$tmp/grid/results.csv" > "$tmp/verdict" 2>&1 <<'EOF'
-import csv, sys
-keys = ("E_eq_z", "E_eq_ab", "normal_angle_mean", "normal_angle_max", "ERT",
-        "contact_losses", "max_F_xy", "max_Fz_touch")
-B = {("cylinder_raster", "0.02"): (0.30, 11.5, 1.1, 5.5, 2.1, 0, 4.4, 16),
-     ("sphere_spiral", "0.02"): (0.56, 5.0, 0.52, 5.9, 2.2, 0, 4.0, 16),
-     ("fillet_raster", "0.02"): (0.27, 11.7, 1.15, 6.1, 2.2, 0, 5.7, 16),
-     ("freeform_raster", "0.02"): (0.27, 7.8, 0.70, 4.0, 1.85, 0, 4.4, 16),
-     ("cylinder_raster", "0.004"): (0.28, 16.8, 1.43, 5.3, 1.95, 0, 4.5, 16),
-     ("sphere_spiral", "0.004"): (0.85, 10.6, 0.97, 5.9, 2.5, 0, 4.2, 16),
-     ("fillet_raster", "0.004"): (0.33, 18.1, 1.7, 7.4, 2.3, 0, 6.0, 16),
-     ("freeform_raster", "0.004"): (0.18, 13.3, 1.08, 4.3, 1.7, 0, 4.4, 16)}
-rows = list(csv.DictReader(open(sys.argv[1])))
-for r in rows:
-    tag = "%s %s Ts %s" % (r["scenario"], r["plant"], r["run.Ts"])
-    if r["job_status"] != "ok" or r["why"] != "completed" or r["nonfinite"] != "0":
-        print("not completed: %s: %s" % (tag, r["why"]))
-        continue
-    for k, b in zip(keys, B[(r["scenario"], r["run.Ts"])]):
-        if not float(r[k]) <= b:
-            print("%s: %s = %s > %g" % (tag, k, r[k], b))
-print("rows", len(rows))
+# One line per bound broken; "rows N" last (tests/tools/grid_check.py).
+cat > "$tmp/bounds.json" <<'EOF'
+{"group": ["scenario", "run.Ts"], "tag": ["scenario", "plant", "run.Ts"],
+ "require": {"nonfinite": "0"},
+ "bounds": {
+  "cylinder_raster 0.02": {"E_eq_z": 0.30, "E_eq_ab": 11.5, "normal_angle_mean": 1.1, "normal_angle_max": 5.5, "ERT": 2.1, "contact_losses": 0, "max_F_xy": 4.4, "max_Fz_touch": 16},
+  "sphere_spiral 0.02": {"E_eq_z": 0.56, "E_eq_ab": 5.0, "normal_angle_mean": 0.52, "normal_angle_max": 5.9, "ERT": 2.2, "contact_losses": 0, "max_F_xy": 4.0, "max_Fz_touch": 16},
+  "fillet_raster 0.02": {"E_eq_z": 0.27, "E_eq_ab": 11.7, "normal_angle_mean": 1.15, "normal_angle_max": 6.1, "ERT": 2.2, "contact_losses": 0, "max_F_xy": 5.7, "max_Fz_touch": 16},
+  "freeform_raster 0.02": {"E_eq_z": 0.27, "E_eq_ab": 7.8, "normal_angle_mean": 0.70, "normal_angle_max": 4.0, "ERT": 1.85, "contact_losses": 0, "max_F_xy": 4.4, "max_Fz_touch": 16},
+  "cylinder_raster 0.004": {"E_eq_z": 0.28, "E_eq_ab": 16.8, "normal_angle_mean": 1.43, "normal_angle_max": 5.3, "ERT": 1.95, "contact_losses": 0, "max_F_xy": 4.5, "max_Fz_touch": 16},
+  "sphere_spiral 0.004": {"E_eq_z": 0.85, "E_eq_ab": 10.6, "normal_angle_mean": 0.97, "normal_angle_max": 5.9, "ERT": 2.5, "contact_losses": 0, "max_F_xy": 4.2, "max_Fz_touch": 16},
+  "fillet_raster 0.004": {"E_eq_z": 0.33, "E_eq_ab": 18.1, "normal_angle_mean": 1.7, "normal_angle_max": 7.4, "ERT": 2.3, "contact_losses": 0, "max_F_xy": 6.0, "max_Fz_touch": 16},
+  "freeform_raster 0.004": {"E_eq_z": 0.18, "E_eq_ab": 13.3, "normal_angle_mean": 1.08, "normal_angle_max": 4.3, "ERT": 1.7, "contact_losses": 0, "max_F_xy": 4.4, "max_Fz_touch": 16}}}
 EOF
+"$py" tests/tools/grid_check.py "$tmp/grid/results.csv" "$tmp/bounds.json" > "$tmp/verdict" 2>&1
 if [ "$(tail -1 "$tmp/verdict")" = "rows 16" ] && [ "$(wc -l < "$tmp/verdict")" = 1 ]; then
   ok "all 16 runs completed within the bounds"
 else

@@ -34,23 +34,14 @@ if tools/sweep/sweep run "$tmp/paper.spec" --out "$tmp/grid" --jobs 2 > "$tmp/lo
 else
   ko "sweep of 3 experiments x 2 plants x 10 variants ran ($(tail -1 "$tmp/log"))"
 fi
-# One line per bound broken; "rows N" last.
-"$py" - "$tmp/grid/results.csv" > "$tmp/verdict" <<'EOF'
-import csv, sys
-bounds = {"e1_circle_obstacle": (1.6, 0.6, 21.0), "e2_dynamic": (0.8, 0.6, 21.0),
-          "e3_fast_target": (1.0, 0.8, 7.0)}
-rows = list(csv.DictReader(open(sys.argv[1])))
-for r in rows:
-    tag = "%s %s %s/%s" % (r["scenario"], r["plant"], r["eq"], r["in"])
-    if r["job_status"] != "ok" or r["why"] != "completed":
-        print("not completed: %s: %s" % (tag, r["why"]))
-        continue
-    ert, ez, fxy = bounds[r["scenario"]]
-    for key, b in (("ERT", ert), ("E_eq_z", ez), ("max_F_xy_true", fxy)):
-        if not float(r[key]) <= b:
-            print("%s: %s = %s > %g" % (tag, key, r[key], b))
-print("rows", len(rows))
+# One line per bound broken; "rows N" last (tests/tools/grid_check.py).
+cat > "$tmp/bounds.json" <<'EOF'
+{"group": ["scenario"], "tag": ["scenario", "plant", "eq", "in"],
+ "bounds": {"e1_circle_obstacle": {"ERT": 1.6, "E_eq_z": 0.6, "max_F_xy_true": 21.0},
+            "e2_dynamic": {"ERT": 0.8, "E_eq_z": 0.6, "max_F_xy_true": 21.0},
+            "e3_fast_target": {"ERT": 1.0, "E_eq_z": 0.8, "max_F_xy_true": 7.0}}}
 EOF
+"$py" tests/tools/grid_check.py "$tmp/grid/results.csv" "$tmp/bounds.json" > "$tmp/verdict" 2>&1
 if [ "$(tail -1 "$tmp/verdict")" = "rows 60" ] && [ "$(wc -l < "$tmp/verdict")" = 1 ]; then
   ok "all 60 runs completed within the bounds"
 else
