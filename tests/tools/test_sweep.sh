@@ -186,8 +186,15 @@ check "odd names and null metrics: both jobs ok, the name whole, CCF a number, t
 
 # --- slurm: the script runs task k's job
 $sw slurm "$tmp/run.spec" --out "$tmp/slurm" --max-parallel 2 --time 00:05:00 > "$tmp/s.sbatch" 2> "$tmp/err"; rc=$?
-check "slurm: #SBATCH --array=0-3%2, --time, the job list stored" \
-  '[ "$rc" = 0 ] && grep -qx "#SBATCH --array=0-3%2" "$tmp/s.sbatch" && grep -qx "#SBATCH --time=00:05:00" "$tmp/s.sbatch" && [ "$(wc -l < "$tmp/slurm/jobs.txt")" = 4 ]'
+check "slurm: #SBATCH --array=0-3%2, --time quoted, the job list stored" \
+  '[ "$rc" = 0 ] && grep -qx "#SBATCH --array=0-3%2" "$tmp/s.sbatch" && grep -qx "#SBATCH --time=\"00:05:00\"" "$tmp/s.sbatch" && [ "$(wc -l < "$tmp/slurm/jobs.txt")" = 4 ]'
+# the #SBATCH values in double quotes ('\' and '"' escaped), a '%' of the directory as %%
+qd="$tmp/a b%c \"q\" #"
+$sw slurm "$tmp/run.spec" --out "$qd" --partition 'p "x"' > "$tmp/q.sbatch" 2> "$tmp/err"; rc=$?
+check "slurm: an output dir with a space, %, quotes, #: --output=\"...%%c \\\"q\\\" #/slurm/%A_%a.out\"" \
+  '[ "$rc" = 0 ] && grep -qxF "#SBATCH --output=\"$tmp/a b%%c \\\"q\\\" #/slurm/%A_%a.out\"" "$tmp/q.sbatch" && grep -qxF "#SBATCH --partition=\"p \\\"x\\\"\"" "$tmp/q.sbatch" && grep -qxF "#SBATCH --job-name=\"hpfc-sweep-run\"" "$tmp/q.sbatch"'
+$sw slurm "$tmp/run.spec" --out "$tmp/b\\s" > /dev/null 2> "$tmp/err"; rc=$?
+check "slurm: an output dir with a backslash is refused" '[ "$rc" = 2 ] && grep -q "cannot name" "$tmp/err"'
 SLURM_ARRAY_TASK_ID=2 bash "$tmp/s.sbatch" > "$tmp/s.out" 2>&1; rc=$?
 # same scenario, same seed: the same metrics but for the wall-clock ones
 strip() { sed 's/,"wall_seconds".*//' "$1"; }
@@ -201,6 +208,10 @@ SLURM_ARRAY_TASK_ID=2 bash "$tmp/s3.sbatch" > "$tmp/s.out" 2>&1; rc=$?
 check "slurm: a task beyond the list exits 2" '[ "$rc" = 2 ] && grep -q "no such job" "$tmp/s.out"'
 $sw gather "$tmp/slurm" | cut -d, -f1,4 | tr '\n' ' ' > "$tmp/sg"
 check "gather after slurm tasks: ok, not_run" '[ "$(cat "$tmp/sg")" = "job,job_status 0000,not_run 0001,not_run 0002,ok 0003,ok " ]'
+$sw slurm "$tmp/slurm/jobs.txt" --rerun --max-parallel 3 > "$tmp/r1.sbatch" 2> "$tmp/err"; rc1=$?
+$sw slurm "$tmp/slurm/jobs.txt" --rerun --per-task 3 > "$tmp/r3.sbatch" 2> "$tmp/err"; rc=$?
+check "slurm --rerun: the tasks of the jobs not ok, with %M: 0-1%3; 3 per task: 0%64" \
+  '[ "$rc1" = 0 ] && [ "$rc" = 0 ] && grep -qx "#SBATCH --array=0-1%3" "$tmp/r1.sbatch" && grep -qx "#SBATCH --array=0%64" "$tmp/r3.sbatch" && SLURM_ARRAY_TASK_ID=1 bash "$tmp/r1.sbatch" > /dev/null 2>&1 && [ -f "$tmp/slurm/0001/metrics.json" ]'
 
 # --- errors name file:line and exit 2
 err() { # NAME EXPECTED-REGEX SPEC-BODY [sweep args]
