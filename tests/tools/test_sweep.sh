@@ -3,8 +3,10 @@
 # asked size within its bounds, the same for the same seed; a 4-job sweep of 1 s runs with
 # GNU parallel here and through --sshloginfile (':', and a host reached by a stand-in ssh),
 # gathers into a CSV whose rows, columns and values are those of the jobs' JSON, resumes
-# only what failed; the Slurm script runs the job of its task; bad specs fail with
-# file:line and exit 2.
+# only what failed (also through an sshlogin with its own ssh command); the Slurm script
+# runs the job of its task, quotes its #SBATCH values ('%' as %%), and --rerun names the
+# tasks of the jobs not ok; bad specs fail with file:line and exit 2. Real daemons (Slurm,
+# sshd): tests/tools/test_sweep_cluster.sh.
 build=${BUILD:-build}
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -131,8 +133,17 @@ $sw gather "$tmp/ssh-out" > "$tmp/ssh.csv" 2>&1
 check "sshloginfile with a remote host: 4 jobs through ssh, same CSV" \
   '[ "$rc" = 0 ] && [ "$(grep -c node1 "$tmp/fakessh.log")" -ge 4 ] && [ "$(csvcheck "$tmp/ssh-out" "$tmp/ssh.csv" 4 2>&1)" = ok ]'
 $sw run "$tmp/ssh.spec" --sshloginfile "$tmp/slf2" --transfer --print > "$tmp/cmd" 2>&1
-check "--transfer sends hpfc-sim and the scenario, returns each job dir" \
-  'grep -q -- "--basefile $sim --basefile $PWD/$scen --return '"'"'$tmp/ssh-out/{1}'"'"'" "$tmp/cmd"'
+check "--transfer sends hpfc-sim and the scenario, returns each job dir, each job says when it starts" \
+  'grep -q -- "--basefile $sim --basefile $PWD/$scen --return '"'"'$tmp/ssh-out/{1}'"'"' --line-buffer '"'"'echo hpfc-sweep-started {1}; {=2 uq=}'"'"'" "$tmp/cmd"'
+# a failed job through an sshlogin with its own ssh command (spaces in the joblog's Host,
+# which GNU parallel 20221122 refuses on --resume-failed): the same command resumes
+echo "1/$tmp/fakessh -o Port=2 -o User=me node1" > "$tmp/slf3"
+printf '[sweep]\nscenario = %s\nhpfc_sim = %s\nout = %s\n[fixed]\nrun.duration = 1\n[grid]\nsafety.Fz_stop = 100 5\n' \
+  "$scen" "$sim" "$tmp/ssh-fail" > "$tmp/sshfail.spec"
+$sw run "$tmp/sshfail.spec" --sshloginfile "$tmp/slf3" > "$tmp/out" 2>&1; rc1=$?
+$sw run "$tmp/sshfail.spec" --sshloginfile "$tmp/slf3" > "$tmp/out" 2>&1; rc=$?
+check "an sshlogin with an ssh command: after a failed job the same command reruns it alone, Host spaces as %20" \
+  '[ "$rc1" = 1 ] && [ "$rc" = 1 ] && ! grep -q "Format of" "$tmp/out" && [ "$(tail -n +2 "$tmp/ssh-fail/joblog" | cut -f1,7 | sort | tr "\t\n" ": ")" = "1:0 2:1 2:1 " ] && [ "$(sed -n 2p "$tmp/ssh-fail/joblog" | cut -f2)" = "$tmp/fakessh%20-o%20Port=2%20-o%20User=me%20node1" ]'
 
 # resume: a job that failed (in the joblog) reruns, the others do not
 cp "$tmp/local/0000/metrics.json" "$tmp/m0"
