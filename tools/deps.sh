@@ -14,8 +14,13 @@ pkgs_sim="$pkgs_build libode-dev libsundials-dev libccd-dev gnuplot-nox"
 # g++ liburdfdom-dev libkdl-parser-dev liborocos-kdl-dev: the KDL oracle (tests/host/kdl_oracle.cpp, C++)
 # nanopb protobuf-compiler python3-protobuf: tests/tools/test_egm.sh regenerates the EGM
 # code to compare it with the committed one, and its Python peer is protoc's output
+# slurmctld slurmd slurm-client munge openssh-server rsync: tests/tools/test_sweep_cluster.sh
+# runs tools/sweep on a one-node Slurm of its own (munged authenticates it) and through
+# sshd on 127.0.0.1, --transfer copying with rsync; it starts and stops every daemon itself
+# (Debian's packages also enable their services: sshd on port 22 where systemd runs)
 pkgs_test="$pkgs_sim libcmocka-dev liblapack-dev libblas-dev iproute2 parallel python3 pkgconf \
-  g++ liburdfdom-dev libkdl-parser-dev liborocos-kdl-dev nanopb protobuf-compiler python3-protobuf"
+  g++ liburdfdom-dev libkdl-parser-dev liborocos-kdl-dev nanopb protobuf-compiler python3-protobuf \
+  slurmctld slurmd slurm-client munge openssh-server rsync"
 # make check: the tests again under ASan/UBSan (gcc's own runtimes) and valgrind memcheck
 pkgs_check="$pkgs_test valgrind"
 # make fuzz: clang with libFuzzer (libclang-rt-dev: the fuzzer and sanitizer runtimes)
