@@ -19,7 +19,7 @@
 # (E1), 2 of 1 s (one stopped by safety.Fz_stop = 5), 2 of 60 s for the Ctrl-C.
 # Needs root (slurmd runs the jobs as root: SlurmdUser=root; sshd's /run/sshd; the mount
 # namespace of the second host) and tools/deps.sh test's packages; skips, saying which,
-# without them. Real time: about 60 s. Four free TCP ports on 127.0.0.1, picked at random.
+# without them. Real time: about 40 s. Four free TCP ports on 127.0.0.1, picked at random.
 build=${BUILD:-build}
 pass=0; fail=0
 WAIT=120
