@@ -3,8 +3,10 @@
 # asked size within its bounds, the same for the same seed; a 4-job sweep of 1 s runs with
 # GNU parallel here and through --sshloginfile (':', and a host reached by a stand-in ssh),
 # gathers into a CSV whose rows, columns and values are those of the jobs' JSON, resumes
-# only what failed; the Slurm script runs the job of its task; bad specs fail with
-# file:line and exit 2.
+# only what failed (also through an sshlogin with its own ssh command); the Slurm script
+# runs the job of its task, quotes its #SBATCH values ('%' as %%), and --rerun names the
+# tasks of the jobs not ok; bad specs fail with file:line and exit 2. Real daemons (Slurm,
+# sshd): tests/tools/test_sweep_cluster.sh.
 build=${BUILD:-build}
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -131,8 +133,17 @@ $sw gather "$tmp/ssh-out" > "$tmp/ssh.csv" 2>&1
 check "sshloginfile with a remote host: 4 jobs through ssh, same CSV" \
   '[ "$rc" = 0 ] && [ "$(grep -c node1 "$tmp/fakessh.log")" -ge 4 ] && [ "$(csvcheck "$tmp/ssh-out" "$tmp/ssh.csv" 4 2>&1)" = ok ]'
 $sw run "$tmp/ssh.spec" --sshloginfile "$tmp/slf2" --transfer --print > "$tmp/cmd" 2>&1
-check "--transfer sends hpfc-sim and the scenario, returns each job dir" \
-  'grep -q -- "--basefile $sim --basefile $PWD/$scen --return '"'"'$tmp/ssh-out/{1}'"'"'" "$tmp/cmd"'
+check "--transfer sends hpfc-sim and the scenario, returns each job dir, each job says when it starts" \
+  'grep -q -- "--basefile $sim --basefile $PWD/$scen --return '"'"'$tmp/ssh-out/{1}'"'"' --line-buffer '"'"'echo hpfc-sweep-started {1}; {=2 uq=}'"'"'" "$tmp/cmd"'
+# a failed job through an sshlogin with its own ssh command (spaces in the joblog's Host,
+# which GNU parallel 20221122 refuses on --resume-failed): the same command resumes
+echo "1/$tmp/fakessh -o Port=2 -o User=me node1" > "$tmp/slf3"
+printf '[sweep]\nscenario = %s\nhpfc_sim = %s\nout = %s\n[fixed]\nrun.duration = 1\n[grid]\nsafety.Fz_stop = 100 5\n' \
+  "$scen" "$sim" "$tmp/ssh-fail" > "$tmp/sshfail.spec"
+$sw run "$tmp/sshfail.spec" --sshloginfile "$tmp/slf3" > "$tmp/out" 2>&1; rc1=$?
+$sw run "$tmp/sshfail.spec" --sshloginfile "$tmp/slf3" > "$tmp/out" 2>&1; rc=$?
+check "an sshlogin with an ssh command: after a failed job the same command reruns it alone, Host spaces as %20" \
+  '[ "$rc1" = 1 ] && [ "$rc" = 1 ] && ! grep -q "Format of" "$tmp/out" && [ "$(tail -n +2 "$tmp/ssh-fail/joblog" | cut -f1,7 | sort | tr "\t\n" ": ")" = "1:0 2:1 2:1 " ] && [ "$(sed -n 2p "$tmp/ssh-fail/joblog" | cut -f2)" = "$tmp/fakessh%20-o%20Port=2%20-o%20User=me%20node1" ]'
 
 # resume: a job that failed (in the joblog) reruns, the others do not
 cp "$tmp/local/0000/metrics.json" "$tmp/m0"
@@ -186,8 +197,15 @@ check "odd names and null metrics: both jobs ok, the name whole, CCF a number, t
 
 # --- slurm: the script runs task k's job
 $sw slurm "$tmp/run.spec" --out "$tmp/slurm" --max-parallel 2 --time 00:05:00 > "$tmp/s.sbatch" 2> "$tmp/err"; rc=$?
-check "slurm: #SBATCH --array=0-3%2, --time, the job list stored" \
-  '[ "$rc" = 0 ] && grep -qx "#SBATCH --array=0-3%2" "$tmp/s.sbatch" && grep -qx "#SBATCH --time=00:05:00" "$tmp/s.sbatch" && [ "$(wc -l < "$tmp/slurm/jobs.txt")" = 4 ]'
+check "slurm: #SBATCH --array=0-3%2, --time quoted, the job list stored" \
+  '[ "$rc" = 0 ] && grep -qx "#SBATCH --array=0-3%2" "$tmp/s.sbatch" && grep -qx "#SBATCH --time=\"00:05:00\"" "$tmp/s.sbatch" && [ "$(wc -l < "$tmp/slurm/jobs.txt")" = 4 ]'
+# the #SBATCH values in double quotes ('\' and '"' escaped), a '%' of the directory as %%
+qd="$tmp/a b%c \"q\" #"
+$sw slurm "$tmp/run.spec" --out "$qd" --partition 'p "x"' > "$tmp/q.sbatch" 2> "$tmp/err"; rc=$?
+check "slurm: an output dir with a space, %, quotes, #: --output=\"...%%c \\\"q\\\" #/slurm/%A_%a.out\"" \
+  '[ "$rc" = 0 ] && grep -qxF "#SBATCH --output=\"$tmp/a b%%c \\\"q\\\" #/slurm/%A_%a.out\"" "$tmp/q.sbatch" && grep -qxF "#SBATCH --partition=\"p \\\"x\\\"\"" "$tmp/q.sbatch" && grep -qxF "#SBATCH --job-name=\"hpfc-sweep-run\"" "$tmp/q.sbatch"'
+$sw slurm "$tmp/run.spec" --out "$tmp/b\\s" > /dev/null 2> "$tmp/err"; rc=$?
+check "slurm: an output dir with a backslash is refused" '[ "$rc" = 2 ] && grep -q "cannot name" "$tmp/err"'
 SLURM_ARRAY_TASK_ID=2 bash "$tmp/s.sbatch" > "$tmp/s.out" 2>&1; rc=$?
 # same scenario, same seed: the same metrics but for the wall-clock ones
 strip() { sed 's/,"wall_seconds".*//' "$1"; }
@@ -201,6 +219,10 @@ SLURM_ARRAY_TASK_ID=2 bash "$tmp/s3.sbatch" > "$tmp/s.out" 2>&1; rc=$?
 check "slurm: a task beyond the list exits 2" '[ "$rc" = 2 ] && grep -q "no such job" "$tmp/s.out"'
 $sw gather "$tmp/slurm" | cut -d, -f1,4 | tr '\n' ' ' > "$tmp/sg"
 check "gather after slurm tasks: ok, not_run" '[ "$(cat "$tmp/sg")" = "job,job_status 0000,not_run 0001,not_run 0002,ok 0003,ok " ]'
+$sw slurm "$tmp/slurm/jobs.txt" --rerun --max-parallel 3 > "$tmp/r1.sbatch" 2> "$tmp/err"; rc1=$?
+$sw slurm "$tmp/slurm/jobs.txt" --rerun --per-task 3 > "$tmp/r3.sbatch" 2> "$tmp/err"; rc=$?
+check "slurm --rerun: the tasks of the jobs not ok, with %M: 0-1%3; 3 per task: 0%64" \
+  '[ "$rc1" = 0 ] && [ "$rc" = 0 ] && grep -qx "#SBATCH --array=0-1%3" "$tmp/r1.sbatch" && grep -qx "#SBATCH --array=0%64" "$tmp/r3.sbatch" && SLURM_ARRAY_TASK_ID=1 bash "$tmp/r1.sbatch" > /dev/null 2>&1 && [ -f "$tmp/slurm/0001/metrics.json" ]'
 
 # --- errors name file:line and exit 2
 err() { # NAME EXPECTED-REGEX SPEC-BODY [sweep args]
