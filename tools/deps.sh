@@ -17,7 +17,8 @@ pkgs_sim="$pkgs_build libode-dev libsundials-dev libccd-dev gnuplot-nox"
 # slurmctld slurmd slurm-client munge openssh-server rsync: tests/tools/test_sweep_cluster.sh
 # runs tools/sweep on a one-node Slurm of its own (munged authenticates it) and through
 # sshd on 127.0.0.1, --transfer copying with rsync; it starts and stops every daemon itself
-# (Debian's packages also enable their services: sshd on port 22 where systemd runs)
+# (Debian's packages would also start and enable their services, sshd on port 22 among
+# them: below, the ones installed here are neither started nor left enabled)
 pkgs_test="$pkgs_sim libcmocka-dev liblapack-dev libblas-dev iproute2 parallel python3 pkgconf \
   g++ liburdfdom-dev libkdl-parser-dev liborocos-kdl-dev nanopb protobuf-compiler python3-protobuf \
   slurmctld slurmd slurm-client munge openssh-server rsync"
@@ -48,8 +49,27 @@ if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
   export DEBIAN_FRONTEND=noninteractive
   # A fresh machine has no package lists yet; update once, then install.
   apt-get update -qq || { echo "deps.sh: apt-get update failed" >&2; exit 1; }
-  apt-get install -y -qq --no-install-recommends $missing >/dev/null ||
-    { echo "deps.sh: apt-get install$missing failed" >&2; exit 1; }
+  # The tests run their own daemons on loopback: a package's service must not start (a
+  # policy-rc.d answering 101 forbids it, Debian's way) nor come up at the next boot.
+  policy=""
+  if [ ! -e /usr/sbin/policy-rc.d ]; then
+    policy=/usr/sbin/policy-rc.d
+    printf '#!/bin/sh\nexit 101\n' > "$policy" && chmod 755 "$policy"
+  fi
+  if apt-get install -y -qq --no-install-recommends $missing >/dev/null; then rc=0; else rc=$?; fi
+  [ -n "$policy" ] && rm -f "$policy"
+  [ "$rc" -eq 0 ] || { echo "deps.sh: apt-get install$missing failed" >&2; exit 1; }
+  for p in $missing; do
+    case "$p" in
+      openssh-server) unit=ssh ;;
+      slurmctld|slurmd|munge) unit=$p ;;
+      *) continue ;;
+    esac
+    if command -v systemctl >/dev/null 2>&1; then
+      systemctl disable --now "$unit" >/dev/null 2>&1 || true
+    fi
+    echo "deps.sh: $p installed for the tests; its service $unit is not started or enabled"
+  done
 else
   echo "deps.sh: missing packages:$missing" >&2
   echo "run as root:  apt-get update && apt-get install -y$missing" >&2
