@@ -389,8 +389,18 @@ int sim_scenario_set_arm(sim_scenario *s, const char *model, const char *base, c
 static int set_robot(sim_scenario *s, const char *key, const char *v, char *err, size_t errlen)
 {
     char *dst;
-    size_t cap;
-    char keep[256];
+    size_t cap, L = strlen(v);
+    char keep[256], path[256];
+    /* A URDF named in a scenario file is that file's neighbour, as a part's file is. */
+    if (!strcmp(key, "model") && L > 5 && !strcmp(v + L - 5, ".urdf") && v[0] != '/' &&
+        s->file_dir[0]) {
+        if (snprintf(path, sizeof path, "%s/%s", s->file_dir, v) >= (int)sizeof path) {
+            msg(err, errlen, "'%s' beside the scenario file: the path is longer than %d bytes",
+                v, (int)sizeof path - 1);
+            return -1;
+        }
+        v = path;
+    }
     if (!strcmp(key, "model")) { dst = s->robot; cap = sizeof s->robot; }
     else if (!strcmp(key, "base")) { dst = s->robot_base; cap = sizeof s->robot_base; }
     else if (!strcmp(key, "tip")) { dst = s->robot_tip; cap = sizeof s->robot_tip; }

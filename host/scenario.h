@@ -27,8 +27,8 @@ typedef struct {
     char name[64];
     char robot[256];            /**< robot.model: a built-in arm's name or a URDF file */
     char file_dir[512];         /**< while a scenario file is read, its directory: a part's
-                                     file named there is relative to it ("" otherwise:
-                                     relative to the working directory) */
+                                     file or a URDF named there is relative to it (""
+                                     otherwise: relative to the working directory) */
     char robot_base[HPFC_URDF_NAME_MAX], robot_tip[HPFC_URDF_NAME_MAX]; /**< URDF chain ends, "": default */
     sim_arm arm;                /**< the arm they give, with its tool, inertials, home */
     int home_set;               /**< robot.home given: arm.home is the scenario's */

@@ -337,6 +337,24 @@ static void check_commute(int n)
     }
 }
 
+/* 1 when an assignment names a file by a relative path (a part's file, a URDF): read
+ * from a scenario file it is that file's neighbour, given by --set the working
+ * directory's (docs/scenarios.md), so the two readings may differ by design. */
+static int names_relative_file(int n)
+{
+    int k;
+    for (k = 0; k < n; ++k) {
+        const char *eq = strchr(as[k].text, '=');
+        const char *dot = strchr(as[k].text, '.');
+        size_t kl;
+        if (eq == NULL || dot == NULL || dot > eq || eq[1] == '/') continue;
+        kl = (size_t)(eq - dot - 1);
+        if ((kl == 4 && !strncmp(dot + 1, "file", 4)) || (kl == 5 && !strncmp(dot + 1, "model", 5)))
+            return 1;
+    }
+    return 0;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     char err[512];
@@ -373,11 +391,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memcpy(&b, &def, sizeof b);
     all = 1;
     for (k = 0; k < n && all; ++k) all = set_ok(&b, as[k].text);
-    FUZZ_CHECK(all == (rc == 0));
-    if (rc == 0) {
-        FUZZ_CHECK(memcmp(&a, &b, sizeof a) == 0);
-        check_last_wins(&a, n);
-        for (k = 0; k < n; ++k) check_number_text(&as[k]);
+    if (!names_relative_file(n)) {
+        FUZZ_CHECK(all == (rc == 0));
+        if (rc == 0) {
+            FUZZ_CHECK(memcmp(&a, &b, sizeof a) == 0);
+            check_last_wins(&a, n);
+            for (k = 0; k < n; ++k) check_number_text(&as[k]);
+        }
     }
     check_commute(n);
     return 0;

@@ -282,9 +282,9 @@ static void test_q0_moves_work_frame(void **st)
     assert_true(fabs(sc.scene.target.center[0] - (tcp.p[0] + 0.08)) < 1e-12);
 }
 
-/* A part's file named in a scenario file is relative to that file's directory, from any
- * working directory (a sweep's job runs in its own); given by --set, it is relative to
- * the working directory. */
+/* A part's file or a URDF named in a scenario file is relative to that file's directory,
+ * from any working directory (a sweep's job runs in its own); given by --set, it is
+ * relative to the working directory. */
 static void test_file_beside_scenario(void **st)
 {
     char hf[300], cwd[1024];
@@ -307,7 +307,27 @@ static void test_file_beside_scenario(void **st)
     assert_non_null(strstr(err, "hf.csv"));
     assert_int_equal(chdir(tmp_dir), 0);
     if (sim_scenario_set(&sc, "target.file=hf.csv", err, sizeof err)) fail_msg("%s", err);
-    assert_int_equal(chdir(cwd), 0);
+    /* a URDF likewise (robot.model): the file read from beside the scenario */
+    {
+        char urdf[300], buf[4096];
+        FILE *in, *out;
+        size_t m;
+        assert_int_equal(chdir(cwd), 0);
+        snprintf(urdf, sizeof urdf, "%s/arm.urdf", tmp_dir);
+        in = fopen("tests/data/urdf/kr6_class.urdf", "rb");
+        out = fopen(urdf, "wb");
+        assert_non_null(in);
+        assert_non_null(out);
+        while ((m = fread(buf, 1, sizeof buf, in)) > 0) assert_int_equal(fwrite(buf, 1, m, out), m);
+        fclose(in);
+        fclose(out);
+        assert_int_equal(chdir("/"), 0);
+        if (load_text("[robot]\nmodel = arm.urdf\n")) fail_msg("%s", err);
+        assert_int_equal(sc.arm.chain.n, 6);
+        assert_true(strncmp(sc.robot, tmp_dir, strlen(tmp_dir)) == 0);
+        assert_int_equal(chdir(cwd), 0);
+        remove(urdf);
+    }
     remove(hf);
 }
 
