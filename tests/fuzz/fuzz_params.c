@@ -141,7 +141,11 @@ static void check_empty_item_message(const char *assignment, int rc, const char 
     const char *v = strchr(assignment, '=');
     char val[PARAMS_FILE_LINE_MAX];
     size_t l;
-    if (rc == 0 || v == NULL || strstr(err, "empty item") == NULL) return;
+    /* the refusal itself, "empty item N in the list '...'", not a key that happens to
+     * contain the words ("unknown key 'track_empty itemmask'", found by the fuzzer) */
+    if (rc == 0 || v == NULL || strstr(err, "empty item") == NULL ||
+        strstr(err, " in the list '") == NULL || strstr(err, "unknown key") != NULL)
+        return;
     ++v;
     while (*v == ' ' || *v == '\t') ++v;
     l = strlen(v);
