@@ -153,6 +153,22 @@ static int arm_limits(const sim_scenario *s, int j, double *lo, double *hi)
 
 /* ---- sections ---- */
 
+/* A file named v: beside the scenario file being read (s->file_dir) when v is relative,
+ * in path[cap]; as given otherwise (absolute, or from --set: the working directory's). A
+ * sweep's job runs in its own directory, so a file's neighbour must stay its neighbour.
+ * NULL, with err, when the name is too long. */
+static const char *beside_file(const sim_scenario *s, const char *v, char *path, size_t cap,
+                               char *err, size_t errlen)
+{
+    if (v[0] == '/' || !s->file_dir[0]) return v;
+    if (snprintf(path, cap, "%s/%s", s->file_dir, v) >= (int)cap) {
+        msg(err, errlen, "'%s' beside the scenario file: the path is longer than %d bytes", v,
+            (int)cap - 1);
+        return NULL;
+    }
+    return path;
+}
+
 static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v, char *err,
                     size_t errlen)
 {
@@ -193,17 +209,9 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
     if (!strcmp(key, "thickness")) return num_pos(v, &b->thickness, SC_SIZE_MAX, err, errlen);
     if (!strcmp(key, "scale")) return num_pos(v, &b->mesh_scale, 1e3, err, errlen);
     if (!strcmp(key, "file")) {
-        /* read now, so that its errors carry this line; the shape says which reader. A
-         * relative name in a scenario file is the file's neighbour wherever the program
-         * runs (a sweep's job runs in its own directory). */
+        /* read now, so that its errors carry this line; the shape says which reader */
         char path[1024];
-        if (v[0] != '/' && s->file_dir[0]) {
-            if (snprintf(path, sizeof path, "%s/%s", s->file_dir, v) >= (int)sizeof path) {
-                msg(err, errlen, "'%s': the path is too long", v);
-                return -1;
-            }
-            v = path;
-        }
+        if ((v = beside_file(s, v, path, sizeof path, err, errlen)) == NULL) return -1;
         if (b->shape == SIM_SHAPE_HEIGHTFIELD)
             return sim_shape_load_heightfield(&s->scene, b, v, err, errlen);
         if (b->shape == SIM_SHAPE_MESH)
@@ -391,16 +399,9 @@ static int set_robot(sim_scenario *s, const char *key, const char *v, char *err,
     char *dst;
     size_t cap, L = strlen(v);
     char keep[256], path[256];
-    /* A URDF named in a scenario file is that file's neighbour, as a part's file is. */
-    if (!strcmp(key, "model") && L > 5 && !strcmp(v + L - 5, ".urdf") && v[0] != '/' &&
-        s->file_dir[0]) {
-        if (snprintf(path, sizeof path, "%s/%s", s->file_dir, v) >= (int)sizeof path) {
-            msg(err, errlen, "'%s' beside the scenario file: the path is longer than %d bytes",
-                v, (int)sizeof path - 1);
-            return -1;
-        }
-        v = path;
-    }
+    if (!strcmp(key, "model") && L > 5 && !strcmp(v + L - 5, ".urdf") &&
+        (v = beside_file(s, v, path, sizeof path, err, errlen)) == NULL)
+        return -1;
     if (!strcmp(key, "model")) { dst = s->robot; cap = sizeof s->robot; }
     else if (!strcmp(key, "base")) { dst = s->robot_base; cap = sizeof s->robot_base; }
     else if (!strcmp(key, "tip")) { dst = s->robot_tip; cap = sizeof s->robot_tip; }

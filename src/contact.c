@@ -118,11 +118,6 @@ unsigned hpfc_contact_update(hpfc_contact_state *s, const hpfc_params *p,
     return ev;
 }
 
-static double clamp(double x, double lim)
-{
-    return x > lim ? lim : (x < -lim ? -lim : x);
-}
-
 void hpfc_contact_targets(const hpfc_contact_state *s, const hpfc_params *p,
                           const hpfc_contact_in *in, double v_z, const double w_xy[2],
                           double acc[3])
@@ -131,11 +126,7 @@ void hpfc_contact_targets(const hpfc_contact_state *s, const hpfc_params *p,
     double e[3], et[2];
     int i;
     double a_z;
-    /* The in-contact authority of a torque row, u+ W / (Ks K), as the orientation bound:
-     * a transition then never asks more of the arm than contact itself does. */
-    const double a_rot[2] = {
-        p->u_plus * p->W_eq[HPFC_CEQ_A] / (p->Ks_eq[HPFC_CEQ_A] * p->K_eq[HPFC_CEQ_A]),
-        p->u_plus * p->W_eq[HPFC_CEQ_B] / (p->Ks_eq[HPFC_CEQ_B] * p->K_eq[HPFC_CEQ_B])};
+    const double a_rot[2] = {hpfc_tilt_authority(p, HPFC_CEQ_A), hpfc_tilt_authority(p, HPFC_CEQ_B)};
 
     switch (s->mode) {
     case HPFC_MODE_APPROACH:
@@ -148,7 +139,7 @@ void hpfc_contact_targets(const hpfc_contact_state *s, const hpfc_params *p,
         a_z = p->K_Tp * (-travel(s, in->tcp->p)) - p->K_Tv * v_z;
         break;
     }
-    acc[0] = clamp(a_z, p->a_approach);
+    acc[0] = hpfc_clamp_abs(a_z, p->a_approach);
 
     /* Orientation error R0 R' as a rotation vector, expressed in the tool frame. An
      * approach with approach_align aims at the reference's orientation instead, so that
@@ -159,7 +150,7 @@ void hpfc_contact_targets(const hpfc_contact_state *s, const hpfc_params *p,
         hpfc_rot_err((const double(*)[3])s->R0, R, e);
     for (i = 0; i < 2; ++i) {
         et[i] = R[0][i] * e[0] + R[1][i] * e[1] + R[2][i] * e[2];
-        acc[1 + i] = clamp(p->K_Tp * et[i] - p->K_Tv * w_xy[i], a_rot[i]);
+        acc[1 + i] = hpfc_clamp_abs(p->K_Tp * et[i] - p->K_Tv * w_xy[i], a_rot[i]);
     }
 }
 

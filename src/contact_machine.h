@@ -22,6 +22,20 @@ typedef struct {
     int first;                 /**< 1 on the controller's first period */
 } hpfc_contact_in;
 
+/** The in-contact authority of tilt row r (HPFC_CEQ_A, HPFC_CEQ_B), u+ W / (Ks K),
+ *  rad/s^2: the bound of every kinematic target and feed-forward on that row, so that no
+ *  mode asks more of the arm than contact itself does. */
+static inline double hpfc_tilt_authority(const hpfc_params *p, int r)
+{
+    return p->u_plus * p->W_eq[r] / (p->Ks_eq[r] * p->K_eq[r]);
+}
+
+/** x bounded to [-lim, lim]. */
+static inline double hpfc_clamp_abs(double x, double lim)
+{
+    return x > lim ? lim : (x < -lim ? -lim : x);
+}
+
 /** Advances the machine one period and returns the HPFC_EV_* bits of its transitions.
  *  On the first period the mode is CONTACT when Fz >= F_contact_on and APPROACH
  *  otherwise, unless a request chose differently. */

@@ -363,12 +363,9 @@ static void tilt_feedforward(const hpfc_ctrl *c, const hpfc_input *in, const dou
     int i;
     if (!(in->ref.flags & HPFC_REF_HAS_ACCEL)) return;
     for (i = 0; i < 2; ++i) {
-        const int r = 1 + i;
-        const double a_max = p->u_plus * p->W_eq[r] / (p->Ks_eq[r] * p->K_eq[r]);
-        double a = p->ff_tilt * (R[0][i] * ddref[3] + R[1][i] * ddref[4] + R[2][i] * ddref[5]);
-        if (a > a_max) a = a_max;
-        if (a < -a_max) a = -a_max;
-        b1[r] += p->K_eq[r] * a;
+        const int r = HPFC_CEQ_A + i;
+        const double a = p->ff_tilt * (R[0][i] * ddref[3] + R[1][i] * ddref[4] + R[2][i] * ddref[5]);
+        b1[r] += p->K_eq[r] * hpfc_clamp_abs(a, hpfc_tilt_authority(p, r));
     }
 }
 
