@@ -44,6 +44,7 @@ void hpfc_rt_log_header(FILE *f, int n)
     int i;
     (void)fprintf(f, "t");
     for (i = 0; i < n; ++i) (void)fprintf(f, ",q%d", i);
+    for (i = 0; i < n; ++i) (void)fprintf(f, ",qd%d", i);
     (void)fprintf(f, ",Fx,Fy,Fz,Ta,Tb,Tc");
     for (i = 0; i < n; ++i) (void)fprintf(f, ",qdd%d", i);
     for (i = 0; i < n; ++i) (void)fprintf(f, ",v%d", i);
@@ -54,6 +55,7 @@ static int write_row(FILE *f, const hpfc_rt_log_row *w)
 {
     int i, bad = fprintf(f, "%.6f", w->t) < 0;
     for (i = 0; i < w->n; ++i) bad |= fprintf(f, ",%.9g", w->q[i]) < 0;
+    for (i = 0; i < w->n; ++i) bad |= fprintf(f, ",%.9g", w->qd[i]) < 0;
     for (i = 0; i < 6; ++i) bad |= fprintf(f, ",%.6g", w->wrench[i]) < 0;
     for (i = 0; i < w->n; ++i) bad |= fprintf(f, ",%.6g", w->qdd[i]) < 0;
     for (i = 0; i < w->n; ++i) bad |= fprintf(f, ",%.9g", w->v[i]) < 0;

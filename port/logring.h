@@ -17,6 +17,8 @@ typedef struct {
     double t;                      /**< s since the loop started */
     int n;
     double q[HPFC_MAX_DOF];        /**< joint positions the controller was given, rad */
+    double qd[HPFC_MAX_DOF];       /**< joint velocities it was given, rad/s: against v, the
+                                        drives' lag (hpfc-tune --drive, docs/tracking.md) */
     double wrench[6];              /**< TCP-frame wrench the controller was given */
     double qdd[HPFC_MAX_DOF];      /**< its command, rad/s^2 (0 when it did not run) */
     double v[HPFC_MAX_DOF];        /**< the guard's velocity command sent, rad/s */
@@ -25,7 +27,7 @@ typedef struct {
     unsigned guard_flags;
 } hpfc_rt_log_row;
 
-/** Caller-owned (about 130 KB: keep it static). Producer: the loop's cycle; consumer: one
+/** Caller-owned (about 156 KB: keep it static). Producer: the loop's cycle; consumer: one
  *  other thread calling hpfc_rt_log_drain or hpfc_rt_log_pop. */
 typedef struct {
     hpfc_rt_log_row row[HPFC_RT_LOG_ROWS];

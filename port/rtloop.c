@@ -395,6 +395,7 @@ static void log_push(hpfc_rt_loop *L, const rt_cycle *k)
     w.n = n;
     for (i = 0; i < n; ++i) {
         w.q[i] = k->in.q[i];
+        w.qd[i] = k->in.qd[i];
         w.qdd[i] = k->ran ? k->out.qdd_c[i] : 0.0;
         w.v[i] = k->g.v[i];
     }

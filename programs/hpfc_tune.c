@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "csv.h"
+#include "drive_lag.h"
 #include "hpfc/hpfc.h"
 #include "output.h"
 #include "params_file.h"
@@ -23,15 +24,22 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: hpfc-tune [--params FILE] [--set KEY=VAL]... [--margin X] LOG.csv\n"
+    fprintf(f, "usage: hpfc-tune [--params FILE] [--set KEY=VAL]... [--margin X] [--wn-max W] LOG.csv\n"
+               "       hpfc-tune --drive [--wn-max W] [--params FILE] LOG.csv\n"
                "  LOG.csv     an hpfc-sim --log file (columns t q0..q6 qdd0..qdd6 phi_* fF* in_active)\n"
                "  --params    the controller parameters of that run (default: hpfc_params_default)\n"
                "  --margin X  safety factor on the bound (1.5)\n"
+               "  --wn-max W  ceiling of the level-2 natural frequency it proposes (5 rad/s)\n"
+               "  --drive     only the drives' fit and the level-2 gains, from any log with t,\n"
+               "              qd0.. and qd_cmd0.. (hpfc-sim) or v0.. (hpfc-run --log)\n"
                "Prints one JSON object: per constraint the fitted gain G (for the normal force,\n"
                "the contact stiffness in N/m), the drift's p99 and max, and the switching gain\n"
                "that constraint needs to dominate its drift, p99|Lf| Ks / (G W); u_plus_min =\n"
                "margin * the largest of them, beside the run's u_plus. eq23_literal is eq. 23\n"
                "as written (sum over the equalities / min W_eq, which mixes N and N mm).\n"
+               "With the log's qd_cmd columns it also fits the drives' lag and transport delay\n"
+               "(\"tracking\") and proposes level-2 gains (zeta 1) that keep 45 deg of phase\n"
+               "against that delay, at most wn_max (docs/tracking.md).\n"
                "A constraint with fewer than %d samples, or without a positive fitted gain, has\n"
                "no bound (null) and is listed in \"undetermined\" (the inequality only if it\n"
                "acted); then the verdict is \"undetermined\" and u_plus_min null.\n"
@@ -63,6 +71,152 @@ static int cmp_d(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+static int grow_drive(double **t, double **qd, double **cmd, size_t *cap)
+{
+    size_t nc = *cap ? 2 * *cap : 4096;
+    double *a = realloc(*t, nc * sizeof *a), *b, *c;
+    if (!a) return -1;
+    *t = a;
+    if (!(b = realloc(*qd, nc * 7 * sizeof *b))) return -1;
+    *qd = b;
+    if (!(c = realloc(*cmd, nc * 7 * sizeof *c))) return -1;
+    *cmd = c;
+    *cap = nc;
+    return 0;
+}
+
+/* The level-2 loop's delay and the gains for it (docs/tracking.md, "The delays"). With
+ * zeta = 1 (K_Tv = 2 wn, K_Tp = wn^2) the loop (K_Tv s + K_Tp) / s^2 crosses over at
+ * wc = sqrt(2 + sqrt 5) wn with 76.3 deg of phase; a delay d takes wc d of it. The loop's
+ * d is the drives' net delay plus half a period (the controller's picture of the arm is
+ * on average that old); wn_delay keeps 45 deg. The recommendation is the smaller of that
+ * and wn_max, the ceiling the level-1 tasks set (E1's lateral bound). */
+static int tracking_json(json_writer *w, int have_cmd, const double *t, const double *qd,
+                         const double *cmd, size_t rows, int n, const hpfc_params *p, double wn_max)
+{
+    drive_lag_fit f;
+    if (!have_cmd || drive_lag_fit_log(t, qd, cmd, rows, n, &f)) {
+        json_number(w, "tracking", (double)NAN, 6); /* null: no command columns, or no excitation */
+        return -1;
+    }
+    {
+        const double x = sqrt(2.0 + sqrt(5.0)), pm0 = atan(2.0 * x), pm = 0.7853981633974483;
+        const double d = 0.5 * f.Ts + fmax(f.net_delay, 0.0);
+        const double wn_delay = (pm0 - pm) / (x * d), wn = fmin(wn_delay, wn_max);
+        json_object(w, "tracking");
+        json_number(w, "Ts", f.Ts, 6);
+        json_number(w, "servo_tau", f.tau, 6);
+        json_int(w, "transport_periods", f.delay_periods);
+        json_number(w, "net_delay", f.net_delay, 6);
+        json_number(w, "fit_rms", f.rms_resid, 4);
+        json_number(w, "cmd_change_rms", f.rms_cmd, 4);
+        json_uint(w, "samples", f.samples);
+        json_number(w, "loop_delay", d, 6);
+        json_number(w, "wn_delay", wn_delay, 4);
+        json_number(w, "wn_max", wn_max, 4);
+        json_number(w, "wn", wn, 4);
+        json_string(w, "limited_by", wn_delay < wn_max ? "delay" : "wn_max");
+        json_number(w, "K_Tv", 2.0 * wn, 4);
+        json_number(w, "K_Tp", wn * wn, 4);
+        json_number(w, "K_Tv_now", p->K_Tv, 4);
+        json_number(w, "K_Tp_now", p->K_Tp, 4);
+        json_close(w);
+    }
+    return 0;
+}
+
+static int num_at(const csv_reader *rd, int c, double *dst)
+{
+    return c >= rd->n || csv_parse_double(rd->cell[c], dst) != CSV_NUM_OK;
+}
+
+/* --drive: the tracking fit alone, from any log with t, qd0.. and the commands sent
+ * (hpfc-sim's qd_cmd0.., hpfc-run's v0..): a robot's log has no phi columns. */
+static int drive_main(const char *path, const hpfc_params *p, double wn_max)
+{
+    static csv_reader rd;
+    int c_t, c_qd[7], c_cmd[7], n = 0, i, fit;
+    double *t = NULL, *qd = NULL, *cmd = NULL;
+    size_t rows = 0, cap = 0;
+    json_writer w;
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        perror(path);
+        return 2;
+    }
+    csv_reader_init(&rd, fp);
+    if (csv_next(&rd) != CSV_OK) {
+        fprintf(stderr, "hpfc-tune: %s: no header\n", path);
+        fclose(fp);
+        return 2;
+    }
+    c_t = col(rd.cell, rd.n, "t");
+    for (i = 0; i < 7; ++i) {
+        char name[16];
+        snprintf(name, sizeof name, "qd%d", i);
+        c_qd[i] = col(rd.cell, rd.n, name);
+        snprintf(name, sizeof name, "qd_cmd%d", i);
+        if ((c_cmd[i] = col(rd.cell, rd.n, name)) < 0) {
+            snprintf(name, sizeof name, "v%d", i);
+            c_cmd[i] = col(rd.cell, rd.n, name);
+        }
+        if (c_qd[i] < 0 || c_cmd[i] < 0) break;
+        n = i + 1;
+    }
+    if (c_t < 0 || n == 0) {
+        fprintf(stderr, "hpfc-tune: %s: --drive needs the columns t, qd0.. and qd_cmd0.. or v0..\n", path);
+        fclose(fp);
+        return 2;
+    }
+    for (;;) {
+        csv_result cr = csv_next(&rd);
+        if (cr == CSV_EOF) break;
+        if (cr != CSV_OK || (rows == cap && grow_drive(&t, &qd, &cmd, &cap))) {
+            fprintf(stderr, "hpfc-tune: %s:%ld: %s\n", path, rd.line,
+                    cr != CSV_OK ? csv_result_str(cr) : "out of memory");
+            fclose(fp);
+            free(t);
+            free(qd);
+            free(cmd);
+            return cr != CSV_OK ? 2 : 3;
+        }
+        {
+            int bad = num_at(&rd, c_t, &t[rows]) ? c_t : -1;
+            for (i = 0; bad < 0 && i < n; ++i) {
+                /* packed n to a row: the fit reads rows of n values */
+                if (num_at(&rd, c_qd[i], &qd[rows * (size_t)n + (size_t)i])) bad = c_qd[i];
+                else if (num_at(&rd, c_cmd[i], &cmd[rows * (size_t)n + (size_t)i])) bad = c_cmd[i];
+            }
+            if (bad >= 0) {
+                fprintf(stderr, "hpfc-tune: %s:%ld: bad number in column %d\n", path, rd.line, bad + 1);
+                fclose(fp);
+                free(t);
+                free(qd);
+                free(cmd);
+                return 2;
+            }
+        }
+        ++rows;
+    }
+    fclose(fp);
+    json_begin(&w, stdout);
+    json_string(&w, "log", path);
+    json_int(&w, "joints", n);
+    json_uint(&w, "rows", rows);
+    fit = tracking_json(&w, 1, t, qd, cmd, rows, n, p, wn_max);
+    json_end(&w);
+    free(t);
+    free(qd);
+    free(cmd);
+    if (output_close(stdout, "hpfc-tune", "standard output")) return 2;
+    if (fit) {
+        fprintf(stderr, "hpfc-tune: %s: the drives' lag is undetermined (fewer than 20 rows, no "
+                        "steady period or commands that never change)\n", path);
+        return 1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static csv_reader rd;
@@ -70,7 +224,8 @@ int main(int argc, char **argv)
     hpfc_chain chain;
     char err[300];
     const char *path = NULL;
-    double margin = 1.5;
+    double margin = 1.5, wn_max = 5.0;
+    int drive = 0;
     int i, k;
     int c_t, c_q[7], c_qd[7], c_qdd[7], c_phi[NC], c_act, c_F[6];
     /* samples: x = (A_1 qdd)_i, y = dphi_i/dt, used when the row acts */
@@ -80,6 +235,10 @@ int main(int argc, char **argv)
     int have_prev = 0, prev_act = 0;
     unsigned undetermined = 0;
     size_t rows = 0;
+    /* the drives' samples: t, qd and the command of every row (when the log has them) */
+    int c_cmd[7], have_cmd = 1;
+    double *lt = NULL, *lqd = NULL, *lcmd = NULL;
+    size_t lcap = 0;
     FILE *fp;
 
     hpfc_params_default(&p);
@@ -102,6 +261,13 @@ int main(int argc, char **argv)
                 fprintf(stderr, "hpfc-tune: --margin wants a number in [1, 100]\n");
                 return 2;
             }
+        } else if (!strcmp(argv[i], "--drive")) {
+            drive = 1;
+        } else if (!strcmp(argv[i], "--wn-max") && i + 1 < argc) {
+            if (csv_parse_double(argv[++i], &wn_max) != CSV_NUM_OK || !(wn_max > 0.0 && wn_max <= 1e3)) {
+                fprintf(stderr, "hpfc-tune: --wn-max wants a natural frequency in (0, 1000] rad/s\n");
+                return 2;
+            }
         } else if (argv[i][0] == '-' || path) {
             fprintf(stderr, "hpfc-tune: unexpected '%s'\n", argv[i]);
             usage(stderr);
@@ -118,6 +284,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "hpfc-tune: %s\n", err);
         return 2;
     }
+    if (drive) return drive_main(path, &p, wn_max);
     if (hpfc_robot_sawyer(&chain) != HPFC_OK) return 3;
     fp = fopen(path, "r");
     if (!fp) {
@@ -144,6 +311,10 @@ int main(int argc, char **argv)
             snprintf(name, sizeof name, "qdd%d", i);
             c_qdd[i] = col(rd.cell, rd.n, name);
             if (c_q[i] < 0 || c_qd[i] < 0 || c_qdd[i] < 0) c_t = -1;
+        }
+        for (i = 0; i < 7; ++i) {
+            snprintf(name, sizeof name, "qd_cmd%d", i);
+            if ((c_cmd[i] = col(rd.cell, rd.n, name)) < 0) have_cmd = 0;
         }
         for (i = 0; i < NC; ++i)
             if ((c_phi[i] = col(rd.cell, rd.n, phin[i])) < 0) c_t = -1;
@@ -186,6 +357,14 @@ int main(int argc, char **argv)
         }
         for (i = 0; i < NC; ++i) NUM(c_phi[i], phi[i]);
         for (i = 0; i < 6; ++i) NUM(c_F[i], F[i]);
+        if (have_cmd) {
+            if (rows == lcap && grow_drive(&lt, &lqd, &lcmd, &lcap)) return 3;
+            lt[rows] = t;
+            for (i = 0; i < 7; ++i) {
+                lqd[rows * 7 + (size_t)i] = qd[i];
+                NUM(c_cmd[i], lcmd[rows * 7 + (size_t)i]);
+            }
+        }
         ++rows;
         if (hpfc_kin_eval(&chain, q, &kin) != HPFC_OK) continue;
         /* A_1's rows as hpfc_step forms them (docs/method.md sec. 2.6) */
@@ -292,9 +471,13 @@ int main(int argc, char **argv)
         json_string(&w, "verdict", undetermined ? "undetermined"
                                    : margin * need <= p.u_plus ? "u_plus suffices"
                                                                : "u_plus below the reaching bound");
+        (void)tracking_json(&w, have_cmd, lt, lqd, lcmd, rows, 7, &p, wn_max);
         json_end(&w);
     }
     free_samples(xs, vs, ys);
+    free(lt);
+    free(lqd);
+    free(lcmd);
     if (output_close(stdout, "hpfc-tune", "standard output")) return 2;
     if (undetermined) {
         fprintf(stderr, "hpfc-tune: %s: no bound for every constraint that acted (fewer than %d "

@@ -24,6 +24,7 @@ static void row_of(int k, hpfc_rt_log_row *w)
     w->n = 7;
     for (i = 0; i < 7; ++i) {
         w->q[i] = k + 0.1 * i;
+        w->qd[i] = 0.5 * k;
         w->v[i] = -k;
     }
     w->wrench[2] = 15.0;
@@ -85,8 +86,9 @@ static void test_drain_csv(void **st)
     len = fread(buf, 1, sizeof buf - 1, f);
     buf[len] = 0;
     fclose(f);
-    assert_non_null(strstr(buf, "t,q0,q1,q2,q3,q4,q5,q6,Fx,Fy,Fz,Ta,Tb,Tc,qdd0,"));
+    assert_non_null(strstr(buf, "t,q0,q1,q2,q3,q4,q5,q6,qd0,qd1,qd2,qd3,qd4,qd5,qd6,Fx,Fy,Fz,Ta,Tb,Tc,qdd0,"));
     assert_non_null(strstr(buf, ",v6,status,reason,guard_flags\n0.040000,2,2.1,"));
+    assert_non_null(strstr(buf, ",2.6,1,1,1,1,1,1,1,0,0,15,")); /* q6, then qd, then the wrench */
     assert_non_null(strstr(buf, ",-2,-2,2,0,2\n"));
     /* a file that cannot be written is counted, the ring still empties */
     f = fopen("/dev/full", "w");

@@ -6,6 +6,11 @@
 # contact's response), and the bound it prints is finite and positive; a log without the
 # needed columns is refused with exit 2; it gives no verdict from nothing: a log without
 # data rows is refused (exit 2), one with too few samples is "undetermined" (exit 1).
+# Its "tracking" fit finds the plant's drive lag (servo_tau 10 ms given: within 1%, no
+# transport delay, net delay under 0.1 ms: the ceiling wn_max = 5 rad/s binds, K_Tv 10 and
+# K_Tp 25) and a sluggish one (40 ms: within 1%, net delay 30 ms, so the 45-deg phase rule
+# allows 0.547 / (2.058 x 0.040 s) = 6.65 rad/s, which --wn-max 20 lets through); a log
+# without the qd_cmd columns has "tracking":null (docs/tracking.md).
 build=${BUILD:-build}
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -34,5 +39,21 @@ head -n 4 "$tmp/a.csv" > "$tmp/few.csv"
   && grep -q '"undetermined":\["z","a","b"\]' "$tmp/few.json" \
   && ok "three data rows: undetermined, exit 1" || no "three data rows: exit $rc, $(cat "$tmp/few.json")"
 grep -q '"undetermined":\[\]' "$tmp/a.json" && ok "the 20 s log decides every constraint" || no "20 s log: $(cat "$tmp/a.json")"
+jv() { tr ',' '\n' < "$1" | sed -n "s/^\"$2\":\(.*\)/\1/p" | head -1; }
+"$build/hpfc-sim" "$scen" --plant ode --duration 10 --quiet --set plant.servo_tau=0.04 --log "$tmp/c.csv" > /dev/null
+"$build/hpfc-tune" --wn-max 20 "$tmp/c.csv" > "$tmp/c.json" 2> /dev/null
+ta=$(jv "$tmp/a.json" servo_tau); na=$(jv "$tmp/a.json" net_delay); ma=$(jv "$tmp/a.json" transport_periods)
+kv=$(jv "$tmp/a.json" K_Tv); kp=$(jv "$tmp/a.json" K_Tp)
+awk -v t="$ta" -v d="$na" -v m="$ma" -v v="$kv" -v p="$kp" 'BEGIN { exit !(t > 0.0099 && t < 0.0101 && m == 0 && d > -1e-4 && d < 1e-4 && v > 9.99 && v < 10.01 && p > 24.9 && p < 25.1) }' \
+  && ok "drive lag of the plant: tau $ta s, $ma periods, net delay $na s: K_Tv $kv, K_Tp $kp" \
+  || no "drive lag: tau '$ta', periods '$ma', net delay '$na', K_Tv '$kv', K_Tp '$kp'"
+tc=$(jv "$tmp/c.json" servo_tau); nc=$(jv "$tmp/c.json" net_delay); wc=$(jv "$tmp/c.json" wn)
+lc=$(jv "$tmp/c.json" limited_by)
+awk -v t="$tc" -v d="$nc" -v w="$wc" 'BEGIN { exit !(t > 0.0396 && t < 0.0404 && d > 0.0296 && d < 0.0304 && w > 6.6 && w < 6.7) }' \
+  && [ "$lc" = '"delay"' ] && ok "a 40 ms drive: tau $tc s, net delay $nc s, wn $wc rad/s limited by the delay" \
+  || no "40 ms drive: tau '$tc', net '$nc', wn '$wc', limited by $lc"
+head -n 200 "$tmp/a.csv" | sed "1s/qd_cmd/qdc/g" > "$tmp/nocmd.csv"
+"$build/hpfc-tune" "$tmp/nocmd.csv" > "$tmp/nocmd.json" 2> /dev/null
+grep -q '"tracking":null' "$tmp/nocmd.json" && ok "no qd_cmd columns: tracking null" || no "no qd_cmd columns: $(cat "$tmp/nocmd.json")"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
