@@ -10,7 +10,9 @@
 # transport delay, net delay under 0.1 ms: the ceiling wn_max = 5 rad/s binds, K_Tv 10 and
 # K_Tp 25) and a sluggish one (40 ms: within 1%, net delay 30 ms, so the 45-deg phase rule
 # allows 0.547 / (2.058 x 0.040 s) = 6.65 rad/s, which --wn-max 20 lets through); a log
-# without the qd_cmd columns has "tracking":null (docs/tracking.md).
+# without the qd_cmd columns has "tracking":null (docs/tracking.md). --drive gives the
+# same fit from the columns t, qd and qd_cmd (or hpfc-run's v) alone, refuses a log
+# without them (exit 2) and says null with exit 1 for a log too short to fit.
 build=${BUILD:-build}
 pass=0; fail=0
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -55,5 +57,19 @@ awk -v t="$tc" -v d="$nc" -v w="$wc" 'BEGIN { exit !(t > 0.0396 && t < 0.0404 &&
 head -n 200 "$tmp/a.csv" | sed "1s/qd_cmd/qdc/g" > "$tmp/nocmd.csv"
 "$build/hpfc-tune" "$tmp/nocmd.csv" > "$tmp/nocmd.json" 2> /dev/null
 grep -q '"tracking":null' "$tmp/nocmd.json" && ok "no qd_cmd columns: tracking null" || no "no qd_cmd columns: $(cat "$tmp/nocmd.json")"
+"$build/hpfc-tune" --drive "$tmp/a.csv" > "$tmp/d.json"; rc=$?
+td=$(jv "$tmp/d.json" servo_tau); kd=$(jv "$tmp/d.json" K_Tp)
+[ "$rc" = 0 ] && [ "$td" = "$ta" ] && [ "$kd" = "$kp" ] && ok "--drive: the same fit (tau $td s, K_Tp $kd)" \
+  || no "--drive: exit $rc, tau '$td' (full run '$ta'), K_Tp '$kd'"
+awk -F, 'BEGIN { OFS = "," } { for (i = 1; i <= NF; ++i) if ($i ~ /^qd_cmd/) sub(/^qd_cmd/, "v", $i); print }' \
+  "$tmp/a.csv" | head -n 1 > "$tmp/v.csv"; sed -n '2,$p' "$tmp/a.csv" >> "$tmp/v.csv"
+"$build/hpfc-tune" --drive "$tmp/v.csv" > "$tmp/v.json"; rc=$?
+[ "$rc" = 0 ] && [ "$(jv "$tmp/v.json" servo_tau)" = "$ta" ] && ok "--drive reads hpfc-run's v columns" || no "--drive with v columns: exit $rc, $(cat "$tmp/v.json")"
+printf 't,x\n0,1\n' > "$tmp/bad.csv"
+"$build/hpfc-tune" --drive "$tmp/bad.csv" > /dev/null 2> "$tmp/err"; rc=$?
+[ "$rc" = 2 ] && grep -q "needs the columns" "$tmp/err" && ok "--drive: a log without the columns, exit 2" || no "--drive without columns: exit $rc"
+head -n 10 "$tmp/a.csv" > "$tmp/short.csv"
+"$build/hpfc-tune" --drive "$tmp/short.csv" > "$tmp/s.json" 2> /dev/null; rc=$?
+[ "$rc" = 1 ] && grep -q '"tracking":null' "$tmp/s.json" && ok "--drive: 9 rows, tracking null, exit 1" || no "--drive short: exit $rc, $(cat "$tmp/s.json")"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
