@@ -291,7 +291,9 @@ static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
             w_xy[1] += k->Jn[4][j] * in->qd[j];
         }
         hpfc_contact_targets(&s->contact, p, ci, v_z, w_xy, acc);
-        for (i = 0; i < 3; ++i) b[i] = p->K_eq[i] * acc[i];
+        /* the targets are the rows' accelerations, Jn qdd + dJn/dt qd (bias_n: zero
+         * unless bias_accel) */
+        for (i = 0; i < 3; ++i) b[i] = p->K_eq[i] * (acc[i] - c->work.bias_n[jn_row[i]]);
     }
     for (i = 0; i < 3; ++i) {
         for (j = 0; j < n; ++j) A->a[i][j] = p->K_eq[i] * k->Jn[jn_row[i]][j];
@@ -312,6 +314,20 @@ static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
     }
     A->rows = rows;
     return rows;
+}
+
+/* The TCP's bias acceleration, dJ/dt qd: the acceleration the joint velocities make
+ * without any joint acceleration. The paper leaves it to the switching terms (after
+ * eq. 44); with bias_accel the acceleration targets subtract it, so that a fast or
+ * turning arm still gets the acceleration it asked for (docs/method.md sec. 2.8). */
+static void bias_stage(const hpfc_params *p, const double *qd, hpfc_work *w)
+{
+    int i;
+    if (p->bias_accel != 0.0) {
+        hpfc_kin_bias(&w->kin, qd, w->bias, w->bias_n);
+        return;
+    }
+    for (i = 0; i < 6; ++i) w->bias[i] = w->bias_n[i] = 0.0;
 }
 
 /* Lines 11-12: the level-2 task on the selected base-frame components. */
@@ -338,7 +354,7 @@ static int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dr
             v += k->J[i][j] * in->qd[j];
         }
         de = dref[i] - v;
-        b[rows] = ddref[i] + p->K_Tv * de + p->K_Tp * e[i] +
+        b[rows] = ddref[i] - c->work.bias[i] + p->K_Tv * de + p->K_Tp * e[i] +
                   p->u_plus_T * hpfc_sign(de + (p->K_Tp / p->K_Tv) * e[i]);
         ++rows;
     }
@@ -499,6 +515,7 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     /* Lines 2-3: the chain is current and q finite (checked above). */
     hpfc_kin_stage(&c->chain, in->q, &w->kin);
     out->tcp = w->kin.tcp;
+    bias_stage(p, in->qd, w);
 
     /* Lines 4-5. */
     ref_derivatives(s, &in->ref, in->dt, dref, ddref);

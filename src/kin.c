@@ -632,6 +632,54 @@ void hpfc_kin_stage(const hpfc_chain *c, const double *q, hpfc_kin *out)
     }
 }
 
+static inline void cross3(const double a[3], const double b[3], double c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* Column i is [z_i x r_i; z_i], r_i = p - o_i. Both turn with the links before joint i
+ * (omega_{i-1}): dz_i/dt = omega_{i-1} x z_i, dr_i/dt = v - v(o_i), and the joints
+ * before i move o_i at v(o_i) = sum_{j<i} J_v,j qd_j - omega_{i-1} x r_i. One pass. */
+void hpfc_kin_bias(const hpfc_kin *k, const double *qd, double base[6], double tool[6])
+{
+    const int n = k->n;
+    double w[3] = {0.0, 0.0, 0.0}, vs[3] = {0.0, 0.0, 0.0}, v[3] = {0.0, 0.0, 0.0};
+    double wv[3], al[3] = {0.0, 0.0, 0.0}, aw[3] = {0.0, 0.0, 0.0};
+    int i, r;
+    for (i = 0; i < n; ++i)
+        for (r = 0; r < 3; ++r) v[r] += k->J[r][i] * qd[i];
+    for (i = 0; i < n; ++i) {
+        const double z[3] = {k->J[3][i], k->J[4][i], k->J[5][i]};
+        const double rr[3] = {k->tcp.p[0] - k->frame[i].p[0], k->tcp.p[1] - k->frame[i].p[1],
+                              k->tcp.p[2] - k->frame[i].p[2]};
+        double zd[3], wr[3], rd[3], t1[3], t2[3];
+        cross3(w, z, zd);
+        cross3(w, rr, wr);
+        for (r = 0; r < 3; ++r) rd[r] = v[r] - (vs[r] - wr[r]);
+        cross3(zd, rr, t1);
+        cross3(z, rd, t2);
+        for (r = 0; r < 3; ++r) {
+            al[r] += (t1[r] + t2[r]) * qd[i];
+            aw[r] += zd[r] * qd[i];
+            w[r] += z[r] * qd[i];
+            vs[r] += k->J[r][i] * qd[i];
+        }
+    }
+    /* d/dt (R' x) = R' (dx/dt - omega x x); for the angular part omega x omega = 0 */
+    cross3(w, v, wv);
+    for (r = 0; r < 3; ++r) {
+        base[r] = al[r];
+        base[3 + r] = aw[r];
+    }
+    for (r = 0; r < 3; ++r) {
+        tool[r] = k->tcp.R[0][r] * (al[0] - wv[0]) + k->tcp.R[1][r] * (al[1] - wv[1]) +
+                  k->tcp.R[2][r] * (al[2] - wv[2]);
+        tool[3 + r] = k->tcp.R[0][r] * aw[0] + k->tcp.R[1][r] * aw[1] + k->tcp.R[2][r] * aw[2];
+    }
+}
+
 hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp)
 {
     hpfc_pose F[HPFC_MAX_DOF];

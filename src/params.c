@@ -48,6 +48,7 @@ void hpfc_params_default(hpfc_params *p)
     /* not in the paper: see docs/params.md (friction reversing at a stop) */
     p->in_rate_floor = 5.0;
     p->ff_tilt = 0.25;
+    p->bias_accel = 0.0;
     p->track_mask = HPFC_TRACK_X | HPFC_TRACK_Y | HPFC_TRACK_RZ;
     p->K_Tv = 5.0;
     p->K_Tp = 3.0;
@@ -149,6 +150,7 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(pos_fin(p->Fxy_eps) && p->Fxy_eps < p->Fxy_max, "Fxy_eps");
     REQUIRE(nonneg_fin(p->in_rate_floor) && p->in_rate_floor < p->Fxy_max, "in_rate_floor");
     REQUIRE(p->ff_tilt >= 0.0 && p->ff_tilt <= 1.0, "ff_tilt");
+    REQUIRE(p->bias_accel == 0.0 || p->bias_accel == 1.0, "bias_accel");
     REQUIRE(p->track_mask <= 0x3fu, "track_mask");
     /* K_Tv divides K_Tp in the level-2 switching surface. */
     REQUIRE(pos_gain(p->K_Tv), "K_Tv");

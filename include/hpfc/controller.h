@@ -123,6 +123,8 @@ typedef struct {
     hpfc_mat A;                    /**< task matrix of the current level */
     hpfc_svd svd;                  /**< the current level's singular values, when computed */
     double b[HPFC_MAT_MAX];        /**< level 2's right-hand side */
+    double bias[6];                /**< dJ/dt qd in the base frame (bias_accel) */
+    double bias_n[6];              /**< the same for Jn qd, in the TCP frame */
 } hpfc_work;
 
 /** One controller: arm, parameters, state and scratch, all caller-owned. A chain edited

@@ -106,6 +106,13 @@ hpfc_status hpfc_chain_set_tool(hpfc_chain *c, const double sensor_xyz[3],
  *  edited since (hpfc_chain_is_current), HPFC_E_NONFINITE on NaN/Inf in q. */
 hpfc_status hpfc_kin_eval(const hpfc_chain *c, const double *q, hpfc_kin *out);
 
+/** The TCP's bias acceleration dJ/dt qd at joint velocities qd (n entries), from a
+ *  hpfc_kin_eval result k of the same q: the part of the TCP's acceleration that the
+ *  joint accelerations do not make, J qdd + dJ/dt qd. base = [linear; angular] in the
+ *  base frame (d/dt of J qd); tool = d/dt of Jn qd, the same in the rotating TCP frame
+ *  (the linear part also loses omega x v). No checks: k must be valid, qd finite. */
+void hpfc_kin_bias(const hpfc_kin *k, const double *qd, double base[6], double tool[6]);
+
 /** TCP pose only (cheaper: no Jacobian); the same checks. */
 hpfc_status hpfc_kin_fk(const hpfc_chain *c, const double *q, hpfc_pose *tcp);
 

@@ -76,6 +76,10 @@ typedef struct {
                                  tool x, y fed to the tilt rows, times this, in [0, 1] (0.25;
                                  0 is the paper's level 1): the turn of a curved surface
                                  under a path along its normal. docs/method.md sec. 2.6 */
+    double bias_accel;      /**< 1: the targets that are accelerations (level 2, and level 1
+                                 out of contact) subtract the TCP's bias acceleration
+                                 dJ/dt qd; 0: the paper, which leaves it to the switching
+                                 terms (0). docs/method.md sec. 2.8 */
     /* level 2 */
     unsigned track_mask;    /**< HPFC_TRACK_* bits; default X|Y|RZ (the paper) */
     double K_Tv;            /**< velocity gain, 1/s (5.0) */

@@ -659,6 +659,64 @@ static void test_tilt_feedforward(void **st)
     assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
 }
 
+/* bias_accel: with it, every acceleration target subtracts the TCP's bias acceleration
+ * (hpfc_kin_bias, checked against finite differences in test_kin_bias.c): in contact the
+ * level-2 rows move by exactly -dJ/dt qd (x, y, rz; the force rows not at all), in the
+ * approach the tool-frame rows z, a, b too; at 0 the command is bit-identical to the
+ * paper's. Bound: 1e-9 (the levels are solved exactly: 6 rows on 7 joints). */
+static void test_bias_accel(void **st)
+{
+    hpfc_chain ch;
+    hpfc_params p;
+    static hpfc_ctrl c0, c1, c2;
+    static hpfc_kin kin;
+    hpfc_input in;
+    hpfc_output o0, o1, o2;
+    double bias[6], bias_n[6];
+    static const double qd[7] = {0.2, -0.15, 0.1, 0.25, -0.2, 0.15, 0.3};
+    int i, j, mode;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&ch), HPFC_OK);
+    hpfc_params_default(&p);
+    assert_true(p.bias_accel == 0.0);
+    assert_int_equal(hpfc_init(&c0, &ch, &p, NULL), HPFC_OK);
+    assert_int_equal(hpfc_init(&c2, &ch, &p, NULL), HPFC_OK);
+    p.bias_accel = 1.0;
+    assert_int_equal(hpfc_init(&c1, &ch, &p, NULL), HPFC_OK);
+    for (mode = 0; mode < 2; ++mode) {
+        memset(&in, 0, sizeof in);
+        memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+        memcpy(in.qd, qd, sizeof qd);
+        assert_int_equal(hpfc_kin_fk(&ch, in.q, &in.ref.pose), HPFC_OK);
+        in.ref.flags = HPFC_REF_HAS_TWIST | HPFC_REF_HAS_ACCEL;
+        in.dt = p.Ts;
+        in.wrench[2] = mode == 0 ? 15.0 : 0.0; /* contact, then an approach */
+        hpfc_reset(&c0);
+        hpfc_reset(&c1);
+        hpfc_reset(&c2);
+        assert_int_equal(hpfc_step(&c0, &in, &o0), HPFC_OK);
+        assert_int_equal(hpfc_step(&c1, &in, &o1), HPFC_OK);
+        assert_int_equal(hpfc_step(&c2, &in, &o2), HPFC_OK);
+        assert_int_equal(o1.mode, mode == 0 ? HPFC_MODE_CONTACT : HPFC_MODE_APPROACH);
+        assert_memory_equal(o0.qdd_c, o2.qdd_c, sizeof o0.qdd_c);
+        assert_true(o0.res[0] < 1e-9 && o1.res[0] < 1e-9 && o0.res[1] < 1e-9 && o1.res[1] < 1e-9);
+        assert_int_equal(hpfc_kin_eval(&ch, in.q, &kin), HPFC_OK);
+        hpfc_kin_bias(&kin, in.qd, bias, bias_n);
+        for (i = 0; i < 6; ++i) {
+            double dj = 0.0, djn = 0.0;
+            for (j = 0; j < 7; ++j) {
+                dj += kin.J[i][j] * (o1.qdd_c[j] - o0.qdd_c[j]);
+                djn += kin.Jn[i][j] * (o1.qdd_c[j] - o0.qdd_c[j]);
+            }
+            if (i == 0 || i == 1 || i == 5) assert_true(fabs(dj + bias[i]) < 1e-9);
+            if (i >= 2 && i <= 4) assert_true(fabs(djn + (mode == 0 ? 0.0 : bias_n[i])) < 1e-9);
+        }
+        assert_true(fabs(bias[0]) + fabs(bias[1]) + fabs(bias[5]) > 1e-3); /* it is tested */
+    }
+    p.bias_accel = 0.5;
+    assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -672,6 +730,7 @@ int main(void)
         cmocka_unit_test(test_super_twisting_state),
         cmocka_unit_test(test_rebias_without_spike),
         cmocka_unit_test(test_tilt_feedforward),
+        cmocka_unit_test(test_bias_accel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
