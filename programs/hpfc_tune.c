@@ -39,7 +39,8 @@ static void usage(FILE *f)
                "as written (sum over the equalities / min W_eq, which mixes N and N mm).\n"
                "With the log's qd_cmd columns it also fits the drives' lag and transport delay\n"
                "(\"tracking\") and proposes level-2 gains (zeta 1) that keep 45 deg of phase\n"
-               "against that delay, at most wn_max (docs/tracking.md).\n"
+               "against that delay, at most wn_max, with bias_accel 1 when they are stiffer\n"
+               "than the log's (docs/tracking.md).\n"
                "A constraint with fewer than %d samples, or without a positive fitted gain, has\n"
                "no bound (null) and is listed in \"undetermined\" (the inequality only if it\n"
                "acted); then the verdict is \"undetermined\" and u_plus_min null.\n"
@@ -85,7 +86,8 @@ static int grow_drive(double **t, double **qd, double **cmd, size_t *cap)
     return 0;
 }
 
-/* The level-2 loop's delay and the gains for it (docs/tracking.md, "The delays"). With
+/* The level-2 loop's delay and the gains for it (docs/tracking.md, "What hpfc-tune
+ * proposes"). With
  * zeta = 1 (K_Tv = 2 wn, K_Tp = wn^2) the loop (K_Tv s + K_Tp) / s^2 crosses over at
  * wc = sqrt(2 + sqrt 5) wn with 76.3 deg of phase; a delay d takes wc d of it. The loop's
  * d is the drives' net delay plus half a period (the controller's picture of the arm is
@@ -118,6 +120,9 @@ static int tracking_json(json_writer *w, int have_cmd, const double *t, const do
         json_string(w, "limited_by", wn_delay < wn_max ? "delay" : "wn_max");
         json_number(w, "K_Tv", 2.0 * wn, 4);
         json_number(w, "K_Tp", wn * wn, 4);
+        /* gains above Table 2's need the bias acceleration: an aligning approach
+         * otherwise loses its tool-z authority to it (docs/tracking.md) */
+        json_int(w, "bias_accel", wn > sqrt(p->K_Tp) ? 1 : (long long)p->bias_accel);
         json_number(w, "K_Tv_now", p->K_Tv, 4);
         json_number(w, "K_Tp_now", p->K_Tp, 4);
         json_close(w);

@@ -8,7 +8,7 @@
 # data rows is refused (exit 2), one with too few samples is "undetermined" (exit 1).
 # Its "tracking" fit finds the plant's drive lag (servo_tau 10 ms given: within 1%, no
 # transport delay, net delay under 0.1 ms: the ceiling wn_max = 5 rad/s binds, K_Tv 10 and
-# K_Tp 25) and a sluggish one (40 ms: within 1%, net delay 30 ms, so the 45-deg phase rule
+# K_Tp 25, with bias_accel 1 since they are stiffer than Table 2's) and a sluggish one (40 ms: within 1%, net delay 30 ms, so the 45-deg phase rule
 # allows 0.547 / (2.058 x 0.040 s) = 6.65 rad/s, which --wn-max 20 lets through); a log
 # without the qd_cmd columns has "tracking":null (docs/tracking.md). --drive gives the
 # same fit from the columns t, qd and qd_cmd (or hpfc-run's v) alone, refuses a log
@@ -45,10 +45,10 @@ jv() { tr ',' '\n' < "$1" | sed -n "s/^\"$2\":\(.*\)/\1/p" | head -1; }
 "$build/hpfc-sim" "$scen" --plant ode --duration 10 --quiet --set plant.servo_tau=0.04 --log "$tmp/c.csv" > /dev/null
 "$build/hpfc-tune" --wn-max 20 "$tmp/c.csv" > "$tmp/c.json" 2> /dev/null
 ta=$(jv "$tmp/a.json" servo_tau); na=$(jv "$tmp/a.json" net_delay); ma=$(jv "$tmp/a.json" transport_periods)
-kv=$(jv "$tmp/a.json" K_Tv); kp=$(jv "$tmp/a.json" K_Tp)
+kv=$(jv "$tmp/a.json" K_Tv); kp=$(jv "$tmp/a.json" K_Tp); ba=$(jv "$tmp/a.json" bias_accel)
 awk -v t="$ta" -v d="$na" -v m="$ma" -v v="$kv" -v p="$kp" 'BEGIN { exit !(t > 0.0099 && t < 0.0101 && m == 0 && d > -1e-4 && d < 1e-4 && v > 9.99 && v < 10.01 && p > 24.9 && p < 25.1) }' \
-  && ok "drive lag of the plant: tau $ta s, $ma periods, net delay $na s: K_Tv $kv, K_Tp $kp" \
-  || no "drive lag: tau '$ta', periods '$ma', net delay '$na', K_Tv '$kv', K_Tp '$kp'"
+  && [ "$ba" = 1 ] && ok "drive lag of the plant: tau $ta s, $ma periods, net delay $na s: K_Tv $kv, K_Tp $kp, bias_accel $ba" \
+  || no "drive lag: tau '$ta', periods '$ma', net delay '$na', K_Tv '$kv', K_Tp '$kp', bias_accel '$ba'"
 tc=$(jv "$tmp/c.json" servo_tau); nc=$(jv "$tmp/c.json" net_delay); wc=$(jv "$tmp/c.json" wn)
 lc=$(jv "$tmp/c.json" limited_by)
 awk -v t="$tc" -v d="$nc" -v w="$wc" 'BEGIN { exit !(t > 0.0396 && t < 0.0404 && d > 0.0296 && d < 0.0304 && w > 6.6 && w < 6.7) }' \
