@@ -347,6 +347,18 @@ int timing_classes(const hpfc_input *run, int nrun, timing_class *cls, int max, 
             c->p.in_mode = (hpfc_in_mode)m;
         }
 
+    /* The tracking profile hpfc-tune proposes for this loop (docs/tracking.md): the
+     * recorded run with stiffer level-2 gains and the bias acceleration formed. */
+    if (WANT("profile")) {
+        c = new_class(cls, &n, max, "profile",
+                      "recorded run with K_Tv 10, K_Tp 25, bias_accel 1 (docs/tracking.md)", nrun);
+        if (c == NULL) goto fail;
+        memcpy(c->in, run, (size_t)nrun * sizeof *run);
+        c->p.K_Tv = 10.0;
+        c->p.K_Tp = 25.0;
+        c->p.bias_accel = 1.0;
+    }
+
     /* Every constraint active: the inequality row present (|Fxy| about 26 N > Fxy_max),
      * level 2 tracking all six components (rank-deficient in level 1's null space),
      * both error saturations acting (reference 5.4 cm and 0.52 rad away). */
