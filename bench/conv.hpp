@@ -111,10 +111,16 @@ public:
         hpfc_contact_in ci;
         ci.Fz = F(2);
         ci.tcp = &kin_.tcp;
+        ci.ref = &in.ref.pose;
         ci.dt = in.dt;
         ci.first = !started_;
         const unsigned events = hpfc_contact_update(&contact_, &p_, &ci);
-        if (events & HPFC_EV_CONTACT) st_int_[0] = st_int_[1] = st_int_[2] = 0.0;
+        const bool second_order = p_.eq_mode == HPFC_EQ_QUASI_CONTINUOUS ||
+                                  p_.eq_mode == HPFC_EQ_TWISTING || p_.eq_mode == HPFC_EQ_SUPER_TWISTING;
+        if (events & HPFC_EV_CONTACT) {
+            st_int_[0] = st_int_[1] = st_int_[2] = 0.0;
+            contact_.touch = second_order ? 1 : 0;
+        }
         const bool contact = contact_.mode == HPFC_MODE_CONTACT;
 
         // Lines 7-10: level 1 (torque constraints in N mm, as hpfc).
@@ -122,9 +128,16 @@ public:
         const double sigma[3] = {F(2) - p_.Fz_ref, ts * F(3), ts * F(4)};
         const double dsigma[3] = {dF(2), ts * dF(3), ts * dF(4)};
         double s_eq[3] = {0.0, 0.0, 0.0};
+        // From the touch until Fz is within K_ss of its reference the second-order
+        // variants brake with tanh (docs/contact.md).
+        if (contact_.touch && (!contact || sigma[0] >= -p_.K_ss[0])) contact_.touch = 0;
         for (int i = 0; i < 3; ++i) {
             const double phi = sigma[i] + p_.K_eq[i] * dsigma[i];
             if (!contact) continue;
+            if (contact_.touch) {
+                s_eq[i] = std::tanh(phi / p_.K_ss[i]);
+                continue;
+            }
             if (p_.eq_mode == HPFC_EQ_SUPER_TWISTING) {
                 double z = st_int_[i] + sgn(phi) * in.dt;
                 if (p_.st_int_max > 0.0) z = std::min(std::max(z, -p_.st_int_max), p_.st_int_max);
@@ -138,7 +151,7 @@ public:
                 break;
             case HPFC_EQ_TWISTING: s_eq[i] = sgn(dsigma[i]) + p_.K_t * sgn(sigma[i]); break;
             case HPFC_EQ_SUPER_TWISTING:
-                s_eq[i] = std::sqrt(std::fabs(phi)) * sgn(phi) + p_.K_st[i] * st_int_[i];
+                s_eq[i] = std::min(std::sqrt(std::fabs(phi)), p_.st_sat) * sgn(phi) + p_.K_st[i] * st_int_[i];
                 break;
             default: s_eq[i] = 0.0; break;
             }
@@ -156,6 +169,9 @@ public:
         if (in_active)
             s_in = p_.in_mode == HPFC_IN_TANHP ? std::tanh(phi_in / p_.K_sp) : 1.0;
         static const int jn_row[3] = {2, 3, 4};
+        // The bias acceleration dJ/dt qd (bias_accel), by the kinematics all variants share.
+        double bias[6] = {0, 0, 0, 0, 0, 0}, bias_n[6] = {0, 0, 0, 0, 0, 0};
+        if (p_.bias_accel != 0.0) hpfc_kin_bias(&kin_, in.qd, bias, bias_n);
         t.n = n;
         t.rows1 = in_active ? 4 : 3;
         for (int i = 0; i < 3; ++i) {
@@ -172,7 +188,7 @@ public:
                 w_xy[1] += kin_.Jn[4][j] * in.qd[j];
             }
             hpfc_contact_targets(&contact_, &p_, &ci, v_z, w_xy, acc);
-            for (int i = 0; i < 3; ++i) t.b1[i] = p_.K_eq[i] * acc[i];
+            for (int i = 0; i < 3; ++i) t.b1[i] = p_.K_eq[i] * (acc[i] - bias_n[jn_row[i]]);
         }
         if (in_active) {
             for (int j = 0; j < n; ++j) t.A1[3][j] = p_.K_in * (hx * kin_.Jn[0][j] + hy * kin_.Jn[1][j]);
@@ -210,7 +226,7 @@ public:
             const double de = dref(i) - v;
             for (int j = 0; j < n; ++j) t.A2[t.rows2][j] = kin_.J[i][j];
             t.comp2[t.rows2] = i;
-            t.b2[t.rows2] = ddref(i) + p_.K_Tv * de + p_.K_Tp * e(i) +
+            t.b2[t.rows2] = ddref(i) - bias[i] + p_.K_Tv * de + p_.K_Tp * e(i) +
                             p_.u_plus_T * sgn(de + (p_.K_Tp / p_.K_Tv) * e(i));
             ++t.rows2;
         }
