@@ -35,7 +35,7 @@ static const key_desc keys[] = {
     {"in_mode", KT_IN, offsetof(hpfc_params, in_mode)},
     KR(Fz_ref), KR(Fxy_max), KV(K_eq), KR(K_in), KR(u_plus), KV(W_eq), KR(W_in),
     KV(Ks_eq), KR(Ks_xy), KV(K_ss), KR(K_sp), KV(K_qc), KR(K_t), KV(K_st),
-    KR(st_int_max), KR(st_sat), KR(Fxy_eps), KR(in_rate_floor), KR(ff_tilt), KR(bias_accel),
+    KR(st_int_max), KR(st_sat), KR(Fxy_eps), KR(in_rate_floor), KR(ff_tilt), KR(bias_accel), KR(in_brake), KR(in_brake_max),
     {"track_mask", KT_MASK, offsetof(hpfc_params, track_mask)},
     KR(K_Tv), KR(K_Tp), KR(u_plus_T), KR(e_pos_max), KR(e_rot_max),
     KR(K_3v), KR(K_3p),

@@ -219,6 +219,24 @@ static int second_order(hpfc_eq_mode m)
            m == HPFC_EQ_SUPER_TWISTING;
 }
 
+/* The deceleration that stops a tool moving into a lateral force at Fxy_max + in_brake:
+ * with the contact's stiffness k = dFxy/dt / v_n, stopping from v_n within the force
+ * left, (F_lim - Fxy) / k, takes v_n^2 k / (2 (F_lim - Fxy)) = v_n dFxy/dt / (2 (F_lim -
+ * Fxy)); no stiffness estimate is needed. The sliding mode's own authority (0.8 m/s^2
+ * with the defaults) stops a 10 kN/m impact at 50 mm/s only 15 N late (docs/lateral.md).
+ * 0 when the tool is not moving into the force or the force is not rising. */
+static double impact_brake(const hpfc_params *p, const hpfc_kin *k, const double *qd, int n,
+                           double hx, double hy, double Fxy, double dFxy)
+{
+    double vn = 0.0, left;
+    int j;
+    for (j = 0; j < n; ++j) vn += (hx * k->Jn[0][j] + hy * k->Jn[1][j]) * qd[j];
+    if (!(vn > 0.0 && dFxy > 0.0)) return 0.0;
+    left = p->Fxy_max + p->in_brake - Fxy;
+    if (!(left > 0.0)) return p->in_brake_max;
+    return fmin(vn * dFxy / (2.0 * left), p->in_brake_max);
+}
+
 /* Lines 6-10: constraint functions, commutation terms and the level-1 task. */
 static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
                        const double F[6], const double dF[6], const hpfc_contact_in *ci,
@@ -304,6 +322,7 @@ static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
     if (out->in_active) {
         for (j = 0; j < n; ++j) A->a[3][j] = p->K_in * (hx * k->Jn[0][j] + hy * k->Jn[1][j]);
         b[3] = -(p->W_in / p->Ks_xy) * out->s_in * p->u_plus;
+        if (p->in_brake > 0.0) b[3] = fmin(b[3], -p->K_in * impact_brake(p, k, in->qd, n, hx, hy, Fxy, dFxy));
         rows = 4;
     }
     {

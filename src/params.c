@@ -49,6 +49,8 @@ void hpfc_params_default(hpfc_params *p)
     p->in_rate_floor = 5.0;
     p->ff_tilt = 0.25;
     p->bias_accel = 0.0;
+    p->in_brake = 0.0;
+    p->in_brake_max = 3.0;
     p->track_mask = HPFC_TRACK_X | HPFC_TRACK_Y | HPFC_TRACK_RZ;
     p->K_Tv = 5.0;
     p->K_Tp = 3.0;
@@ -151,6 +153,8 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(nonneg_fin(p->in_rate_floor) && p->in_rate_floor < p->Fxy_max, "in_rate_floor");
     REQUIRE(p->ff_tilt >= 0.0 && p->ff_tilt <= 1.0, "ff_tilt");
     REQUIRE(p->bias_accel == 0.0 || p->bias_accel == 1.0, "bias_accel");
+    REQUIRE(nonneg_fin(p->in_brake) && p->in_brake <= 1e3, "in_brake");
+    REQUIRE(pos_fin(p->in_brake_max) && p->in_brake_max <= 100.0, "in_brake_max");
     REQUIRE(p->track_mask <= 0x3fu, "track_mask");
     /* K_Tv divides K_Tp in the level-2 switching surface. */
     REQUIRE(pos_gain(p->K_Tv), "K_Tv");

@@ -76,6 +76,13 @@ typedef struct {
                                  tool x, y fed to the tilt rows, times this, in [0, 1] (0.25;
                                  0 is the paper's level 1): the turn of a curved surface
                                  under a path along its normal. docs/method.md sec. 2.6 */
+    double in_brake;        /**< > 0: an impact brake on the inequality row, the overshoot
+                                 dF allowed over Fxy_max, N: while the row is active and
+                                 the tool moves into the force, it decelerates at least at
+                                 v_n dFxy/dt / (2 (Fxy_max + dF - Fxy)), the rate that stops
+                                 it at Fxy_max + dF on any stiffness; 0: the paper (0).
+                                 docs/lateral.md */
+    double in_brake_max;    /**< bound on that deceleration, m/s^2 (3) */
     double bias_accel;      /**< 1: the targets that are accelerations (level 2, and level 1
                                  out of contact) subtract the TCP's bias acceleration
                                  dJ/dt qd; 0: the paper, which leaves it to the switching

@@ -717,6 +717,76 @@ static void test_bias_accel(void **st)
     assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
 }
 
+/* in_brake: on the active inequality row of a tool moving into a rising lateral force,
+ * the deceleration along the force is at least v_n dFxy/dt / (2 (Fxy_max + in_brake -
+ * Fxy)), at most in_brake_max, never less than the sliding mode's own; with in_brake 0,
+ * or the tool moving away from the force, the paper's row exactly. Bound: 1e-9 (level 1
+ * is solved exactly: 4 rows on 7 joints). */
+static void test_impact_brake(void **st)
+{
+    hpfc_chain ch;
+    hpfc_params p;
+    static hpfc_ctrl c0, c1;
+    static hpfc_kin kin;
+    hpfc_input in;
+    hpfc_output o0, o1;
+    double vn = 0.0, a0 = 0.0, a1 = 0.0, dF, need, paper;
+    int i, k, dir;
+    (void)st;
+    assert_int_equal(hpfc_robot_sawyer(&ch), HPFC_OK);
+    hpfc_params_default(&p);
+    assert_true(p.in_brake == 0.0 && p.in_brake_max == 3.0);
+    for (dir = 1; dir >= -1; dir -= 2) {
+        assert_int_equal(hpfc_init(&c0, &ch, &p, NULL), HPFC_OK);
+        p.in_brake = 5.0;
+        assert_int_equal(hpfc_init(&c1, &ch, &p, NULL), HPFC_OK);
+        p.in_brake = 0.0;
+        memset(&in, 0, sizeof in);
+        memcpy(in.q, sawyer_q0, sizeof sawyer_q0);
+        assert_int_equal(hpfc_kin_eval(&ch, in.q, &kin), HPFC_OK);
+        assert_int_equal(hpfc_kin_fk(&ch, in.q, &in.ref.pose), HPFC_OK);
+        in.dt = p.Ts;
+        in.wrench[2] = 15.0;
+        /* joint 1 turning: the TCP moves along the tool's x (the force's direction) at v_n */
+        in.qd[0] = dir * 0.2;
+        for (i = 0; i < 7; ++i) vn += kin.Jn[0][i] * in.qd[i];
+        if (vn < 0.0) {
+            in.qd[0] = -in.qd[0];
+            vn = -vn;
+        }
+        if (dir < 0) {
+            in.qd[0] = -in.qd[0]; /* moving away from the force */
+        }
+        for (k = 0; k < 4; ++k) {
+            in.wrench[0] = 10.0 + 4.0 * k; /* 10, 14, 18, 22 N: rising, active at the end */
+            assert_int_equal(hpfc_step(&c0, &in, &o0), HPFC_OK);
+            assert_int_equal(hpfc_step(&c1, &in, &o1), HPFC_OK);
+        }
+        assert_true(o0.in_active && o1.in_active && o0.res[0] < 1e-9 && o1.res[0] < 1e-9);
+        for (i = 0, a0 = a1 = 0.0; i < 7; ++i) {
+            a0 += kin.Jn[0][i] * o0.qdd_c[i];
+            a1 += kin.Jn[0][i] * o1.qdd_c[i];
+        }
+        /* the force lies along tool x (Fy = 0): h = (1, 0) */
+        paper = (p.W_in / p.Ks_xy) * o0.s_in * p.u_plus / p.K_in;
+        dF = (o1.phi_in - o1.sigma_in) / p.K_in;
+        need = vn * dF / (2.0 * (p.Fxy_max + 5.0 - o1.wrench_f[0]));
+        assert_true(fabs(a0 + paper) < 1e-9);
+        if (dir > 0) {
+            assert_true(need > paper); /* the brake acts here */
+            assert_true(fabs(a1 + fmin(need, p.in_brake_max)) < 1e-9);
+        } else {
+            assert_memory_equal(o0.qdd_c, o1.qdd_c, sizeof o0.qdd_c);
+        }
+        vn = 0.0;
+    }
+    p.in_brake = -1.0;
+    assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
+    p.in_brake = 5.0;
+    p.in_brake_max = 0.0;
+    assert_int_equal(hpfc_params_validate(&p, 7, NULL), HPFC_E_PARAM);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -731,6 +801,7 @@ int main(void)
         cmocka_unit_test(test_rebias_without_spike),
         cmocka_unit_test(test_tilt_feedforward),
         cmocka_unit_test(test_bias_accel),
+        cmocka_unit_test(test_impact_brake),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
