@@ -45,6 +45,9 @@ static const key_desc keys[] = {
     KR(F_contact_on), KR(F_contact_off), KR(t_contact_loss), KR(v_approach),
     KR(a_approach), KR(approach_max), KR(approach_align), KR(v_retract), KR(retract_dist),
     KR(jl_margin), KR(K_jl), KR(u_jl), KR(K_sj), KR(vel_ratio), KR(qdd_max), KR(v_tcp_max),
+    KR(sup_enable), KR(sup_t_window), KR(sup_f_lo), KR(sup_f_hi), KR(sup_threshold),
+    KR(sup_calm), KR(sup_t_hold), KR(sup_factor), KR(sup_scale_min), KR(sup_t_recover),
+    KR(sup_t_stop), KR(sup_stop_index),
 };
 
 #define NKEYS (sizeof keys / sizeof keys[0])

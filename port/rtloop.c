@@ -313,6 +313,8 @@ static void run_controller(hpfc_rt_loop *L, rt_cycle *k, const double w[6])
     k->in.dt = k->dt;
     if (st == HPFC_OK) st = hpfc_step(L->ctrl, &k->in, &k->out);
     k->ran = 1;
+    /* the supervisor changes the gain for the next period, never this command */
+    if (st == HPFC_OK && L->sup) st = hpfc_sup_step(L->sup, L->ctrl, &k->out);
     if (st != HPFC_OK) {
         L->stats.ctrl_status = st;
         begin_stop(L, HPFC_RT_CONTROLLER_FAULT, k->t);

@@ -131,6 +131,10 @@ typedef struct {
     hpfc_rt_log_ring *log;         /**< optional: a row per cycle into this ring, which
                                         another thread drains (hpfc_rt_log_drain): the
                                         cycle itself never formats or writes */
+    hpfc_sup *sup;                 /**< optional: the contact supervisor, run after every
+                                        successful hpfc_step (docs/supervisor.md); its
+                                        HPFC_E_OSCILLATION stops the loop as a controller
+                                        fault with that status. NULL: none */
     hpfc_rt_cycle_fn on_cycle;     /**< optional observer (metrics, plots) */
     void *on_cycle_user;
 } hpfc_rt_loop;

@@ -430,6 +430,7 @@ static const char *status_name(hpfc_status s)
     case HPFC_E_NOT_INIT: return "HPFC_E_NOT_INIT";
     case HPFC_E_NOT_FOUND: return "HPFC_E_NOT_FOUND";
     case HPFC_E_LIMIT: return "HPFC_E_LIMIT";
+    case HPFC_E_OSCILLATION: return "HPFC_E_OSCILLATION";
     case HPFC_STATUS_COUNT: break;
     }
     return "HPFC_E_UNKNOWN";

@@ -45,7 +45,8 @@ static void log_header(FILE *f, int n)
     fprintf(f, ",fFx,fFy,fFz,fTa,fTb,fTc");
     fprintf(f, ",sigma_z,sigma_a,sigma_b,phi_z,phi_a,phi_b,sigma_in,phi_in,in_active");
     fprintf(f, ",tcp_x,tcp_y,tcp_z,tcp_rx,tcp_ry,tcp_rz,true_Fx,true_Fy,true_Fz");
-    fprintf(f, ",target_contact,obstacle_contact,status,mode,events,limit_flags,jl_mask,track_err,normal_angle\n");
+    fprintf(f, ",target_contact,obstacle_contact,status,mode,events,limit_flags,jl_mask,track_err,normal_angle");
+    fprintf(f, ",sup_index,sup_scale,sup_judged,sup_events\n");
 }
 
 static void put6(FILE *f, const double *x)
@@ -65,6 +66,7 @@ typedef struct {
     int progress;
     sim_result *r;
     metrics *mt;
+    const hpfc_sup *sup;           /* the supervisor when on, else NULL */
     int oom, had_contact, prev_contact, periods;
     double t_touch, prev_p[3], progress_next;
     double last_Fz, last_Fxy;      /* the measured forces of the last period */
@@ -210,6 +212,20 @@ static void observe_metrics(sim_ctx *x, double t, const hpfc_input *in, const hp
     x->prev_contact = ps->target_contact;
 }
 
+/* The supervisor's decisions and the index it judged in one period. */
+static void observe_sup(sim_ctx *x, double t)
+{
+    const hpfc_sup *s = x->sup;
+    sim_result *r = x->r;
+    r->sup_lowered = s->lowered;
+    r->sup_raised = s->raised;
+    r->sup_min_scale = s->min_scale;
+    r->sup_final_scale = s->scale;
+    if (!s->judged) return;
+    if (s->index > r->sup_max_index) r->sup_max_index = s->index;
+    if (s->index > x->sc->params.sup_threshold) r->sup_t_last_over = t;
+}
+
 /* One log row: what the controller was given and did, and the plant's truth. */
 static void log_period(const sim_ctx *x, double t, const hpfc_input *in, const hpfc_output *out,
                        const double *v)
@@ -239,8 +255,13 @@ static void log_period(const sim_ctx *x, double t, const hpfc_input *in, const h
     fprintf(log, ",%.12g,%.12g,%.12g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%d", out->tcp.p[0],
             out->tcp.p[1], out->tcp.p[2], w[0], w[1], w[2], ps->contact_F[0], ps->contact_F[1],
             ps->contact_F[2], ps->target_contact, ps->obstacle_contact, (int)out->status);
-    fprintf(log, ",%d,%u,%u,%u,%.9g,%.9g\n", (int)out->mode, out->events, out->limit_flags,
+    fprintf(log, ",%d,%u,%u,%u,%.9g,%.9g", (int)out->mode, out->events, out->limit_flags,
             out->jl_mask, x->err, x->angle);
+    if (x->sup)
+        fprintf(log, ",%.9g,%.9g,%d,%u\n", x->sup->index, x->sup->scale, x->sup->judged,
+                x->sup->events);
+    else
+        fprintf(log, ",0,1,0,0\n");
 }
 
 /* The observer of every cycle: only the periods in which the controller ran are logged
@@ -259,6 +280,7 @@ static void observe(void *user, double t_loop, const hpfc_input *in, const hpfc_
     if (!ran) return;
     r->vel_clamps += (guard_flags & HPFC_GUARD_VEL_CLAMP) != 0;
     if (out->status == HPFC_OK) observe_modes(x, t, in, out);
+    if (x->sup) observe_sup(x, t);
     observe_metrics(x, t, in, out);
     if (x->log) log_period(x, t, in, out, v);
     x->periods++;
@@ -304,6 +326,7 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
 {
     static hpfc_ctrl ctrl;
     static hpfc_rt_loop L;
+    static hpfc_sup sup;
     static sim_port sp;
     hpfc_port port;
     hpfc_chain chain, cchain;
@@ -323,6 +346,8 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
     r->t_settle = -1.0;
     r->t_first_contact = -1.0;
     r->max_limit_excess = -1e300;
+    r->sup_min_scale = r->sup_final_scale = 1.0;
+    r->sup_t_last_over = -1.0;
     if (sim_scenario_arm(sc, &chain, &cchain, err, errlen)) return -1;
     n = chain.n;
     if (sim_job_init(&x.job, sc, &ctrl, &chain)) {
@@ -358,6 +383,16 @@ int sim_run(const sim_scenario *sc, FILE *log, int progress, sim_result *r, char
         metrics_free(&mt);
         port.ops->close(&port);
         return -1;
+    }
+    if (p->sup_enable == 1.0) {
+        if (hpfc_sup_init(&sup, &ctrl) != HPFC_OK) {
+            metrics_free(&mt);
+            port.ops->close(&port);
+            snprintf(err, errlen, "supervisor init failed (parameter sup_t_window)");
+            return -1;
+        }
+        L.sup = &sup;
+        x.sup = &sup;
     }
     L.on_cycle = observe;
     L.on_cycle_user = &x;
@@ -432,6 +467,12 @@ void sim_result_json(FILE *f, const sim_scenario *sc, const sim_result *r)
     json_int(&w, "jl_periods", r->jl_periods);
     json_int(&w, "scaled_periods", r->scaled_periods);
     json_string(&w, "final_mode", hpfc_mode_name(r->final_mode));
+    json_int(&w, "sup_lowered", r->sup_lowered);
+    json_int(&w, "sup_raised", r->sup_raised);
+    json_number(&w, "sup_min_scale", r->sup_min_scale, 6);
+    json_number(&w, "sup_final_scale", r->sup_final_scale, 6);
+    json_number(&w, "sup_max_index", r->sup_max_index, 6);
+    json_number(&w, "sup_t_last_over", r->sup_t_last_over, 6);
     json_string(&w, "status", ends[r->end]);
     json_string(&w, "controller_status", hpfc_status_str(r->ctrl_status));
     json_string(&w, "why", r->why);

@@ -50,6 +50,13 @@ typedef struct {
     int jl_periods;              /**< periods with a joint-limit row */
     int scaled_periods;          /**< periods with a level scaled to the joint limits */
     hpfc_mode final_mode;
+    /* the contact supervisor (docs/supervisor.md); when it is off: 0, 0, 1, 1, 0, -1 */
+    int sup_lowered, sup_raised;  /**< its decisions */
+    double sup_min_scale;         /**< lowest u_plus scale */
+    double sup_final_scale;       /**< u_plus scale at the end */
+    double sup_max_index;         /**< largest index it judged, N */
+    double sup_t_last_over;       /**< last judged period with the index above
+                                       sup_threshold, s; -1 never */
     char why[320];
 } sim_result;
 

@@ -3,6 +3,7 @@
 #include "hpfc/params.h"
 
 #include "hpfc/robots.h"
+#include "hpfc/supervisor.h"
 
 #include "finite.h"
 
@@ -82,6 +83,19 @@ void hpfc_params_default(hpfc_params *p)
     p->qdd_max = 10.0;
     /* the reduced speed of ISO 10218-1: a runaway is never faster than this */
     p->v_tcp_max = 0.25;
+    /* the contact supervisor, off (docs/supervisor.md: the bounds' measurements) */
+    p->sup_enable = 0.0;
+    p->sup_t_window = 1.0;
+    p->sup_f_lo = 5.0;
+    p->sup_f_hi = 25.0;
+    p->sup_threshold = 1.0;
+    p->sup_calm = 0.5;
+    p->sup_t_hold = 0.2;
+    p->sup_factor = 0.5;
+    p->sup_scale_min = 0.25;
+    p->sup_t_recover = 10.0;
+    p->sup_t_stop = 0.5;
+    p->sup_stop_index = 10.0;
 }
 
 /* Each check names the field so a configuration error points at its line. */
@@ -188,6 +202,26 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
     REQUIRE(fin(p->vel_ratio) && p->vel_ratio >= 0.0 && p->vel_ratio <= 1.0, "vel_ratio");
     REQUIRE(pos_gain(p->qdd_max), "qdd_max");
     REQUIRE(nonneg_fin(p->v_tcp_max), "v_tcp_max");
+    REQUIRE(p->sup_enable == 0.0 || p->sup_enable == 1.0, "sup_enable");
+    REQUIRE(pos_fin(p->sup_t_window), "sup_t_window");
+    REQUIRE(nonneg_fin(p->sup_f_lo), "sup_f_lo");
+    REQUIRE(fin(p->sup_f_hi) && p->sup_f_hi > p->sup_f_lo, "sup_f_hi");
+    /* Off, a window without a bin of the band is harmless (a 1 kHz loop keeps the
+     * defaults); on, the index would be 0 for ever. */
+    REQUIRE(p->sup_enable == 0.0 ||
+                hpfc_chatter_bins(hpfc_sup_window(p->sup_t_window, p->Ts), p->Ts, p->sup_f_lo,
+                                  p->sup_f_hi) > 0,
+            "sup_t_window");
+    REQUIRE(pos_fin(p->sup_threshold), "sup_threshold");
+    REQUIRE(nonneg_fin(p->sup_calm) && p->sup_calm < p->sup_threshold, "sup_calm");
+    REQUIRE(nonneg_fin(p->sup_t_hold), "sup_t_hold");
+    REQUIRE(fin(p->sup_factor) && p->sup_factor > 0.0 && p->sup_factor < 1.0, "sup_factor");
+    REQUIRE(fin(p->sup_scale_min) && p->sup_scale_min > 0.0 && p->sup_scale_min <= 1.0,
+            "sup_scale_min");
+    REQUIRE(nonneg_fin(p->sup_t_recover), "sup_t_recover");
+    REQUIRE(nonneg_fin(p->sup_t_stop), "sup_t_stop");
+    REQUIRE(p->sup_stop_index == 0.0 || (fin(p->sup_stop_index) && p->sup_stop_index > p->sup_threshold),
+            "sup_stop_index");
     return HPFC_OK;
 }
 

@@ -16,6 +16,7 @@ const char *hpfc_status_str(hpfc_status s)
     case HPFC_E_NOT_INIT: return "context not initialised";
     case HPFC_E_NOT_FOUND: return "name not found";
     case HPFC_E_LIMIT: return "level-1 constraints need more than the joint or TCP limits allow: stop operation";
+    case HPFC_E_OSCILLATION: return "contact oscillation the supervisor cannot settle by lowering the switching gain: stop operation";
     case HPFC_STATUS_COUNT: break;
     }
     return "unknown status";

@@ -18,6 +18,8 @@
 #include "hpfc/contact.h"
 #include "hpfc/joint_limits.h"
 #include "hpfc/controller.h"
+#include "hpfc/chatter.h"
+#include "hpfc/supervisor.h"
 
 #define HPFC_VERSION_MAJOR 0
 #define HPFC_VERSION_MINOR 1

@@ -117,6 +117,23 @@ typedef struct {
     double vel_ratio;       /**< the command keeps |qd| <= this * vel_max (1); 0: no scaling */
     double qdd_max;         /**< acceleration bound for joints without acc_max, rad/s^2 (10) */
     double v_tcp_max;       /**< TCP speed bound per base axis, m/s (0.25); 0: none */
+    /* the contact supervisor (not in the paper: docs/supervisor.md); hpfc_step reads
+     * none of these, hpfc_sup_step (hpfc/supervisor.h) all of them */
+    double sup_enable;      /**< 1: the loop runs the supervisor; 0: not (0, as before) */
+    double sup_t_window;    /**< window of the index, s (1.0; at most HPFC_CHATTER_W_MAX
+                                 periods: the window is round(sup_t_window / Ts) of them) */
+    double sup_f_lo;        /**< the index's band, Hz (5 .. 25: the paper's CCF band) */
+    double sup_f_hi;
+    double sup_threshold;   /**< index above which the contact oscillates, N (1.0) */
+    double sup_calm;        /**< index below which it is calm, N (0.5; < sup_threshold) */
+    double sup_t_hold;      /**< above the threshold this long lowers the gain, s (0.2) */
+    double sup_factor;      /**< a lowering multiplies u_plus by this, in (0, 1) (0.5) */
+    double sup_scale_min;   /**< u_plus never below this times its value, in (0, 1] (0.25) */
+    double sup_t_recover;   /**< calm this long raises the gain by 1 / sqrt(sup_factor),
+                                 s (10) */
+    double sup_t_stop;      /**< at the floor, above the threshold this long: stop, s (0.5) */
+    double sup_stop_index;  /**< at any gain, above this index for sup_t_hold: stop, N
+                                 (10); 0: no such stop. Above sup_threshold */
 } hpfc_params;
 
 /** Fills p with Table 2 of the paper and the documented choices (docs/params.md);

@@ -24,7 +24,11 @@ typedef enum {
     HPFC_E_LIMIT = 11,         /**< level 1 alone needs more than the joints' acceleration
                                     or velocity limits or the TCP speed bound allow (near a
                                     singularity, or asked beyond reach): stop operation */
-    HPFC_STATUS_COUNT = 12     /**< number of codes; not a status */
+    HPFC_E_OSCILLATION = 12,   /**< the contact supervisor's index stayed above its
+                                    threshold with the switching gain at its floor: the
+                                    contact oscillates and lowering the gain did not
+                                    settle it, stop operation (docs/supervisor.md) */
+    HPFC_STATUS_COUNT = 13     /**< number of codes; not a status */
 } hpfc_status;
 
 /** Short constant English description of a status; never NULL, also for unknown values. */
