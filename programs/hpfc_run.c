@@ -285,6 +285,7 @@ static int open_port(hpfc_port *port, hpfc_port_udp *udp, hpfc_port_socketcan *s
 int main(int argc, char **argv)
 {
     static hpfc_ctrl ctrl;
+    static hpfc_sup sup;
     static hpfc_rt_loop L;
     static hpfc_port port;
     static hpfc_port_udp udp;
@@ -352,6 +353,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "hpfc-run: %s\n", err);
         port.ops->close(&port);
         return 2;
+    }
+    /* the contact supervisor, when the scenario asks for it (docs/supervisor.md) */
+    if (sc.params.sup_enable == 1.0) {
+        if (hpfc_sup_init(&sup, &ctrl) != HPFC_OK) {
+            fprintf(stderr, "hpfc-run: supervisor: parameter sup_t_window\n");
+            port.ops->close(&port);
+            return 2;
+        }
+        L.sup = &sup;
     }
     if (o.logpath && !(log = fopen(o.logpath, "w"))) {
         perror(o.logpath);

@@ -4,7 +4,7 @@
 # tanh/tanhp on the ODE plant, and a raster over a curved part (a 100 mm cylinder,
 # sim/scenarios/cylinder_raster.ini) on the CVODE plant. Each run gets a results folder
 # with the log, the metrics and the plots (the curved run also the path on the part and
-# its angle to the normal); a summary table of the runs' metrics ends the output.
+# its angle to the normal), and E1 on a stiffer part with the contact supervisor; a summary table of the runs' metrics ends the output.
 # Usage: tools/demo.sh BUILD_DIR [RESULTS_ROOT]
 set -eu
 build=${1:-build}
@@ -32,6 +32,16 @@ for r in $runs; do
     echo "  log $out/log.csv, metrics $out/metrics.json, plots $out/{constraints,path,force}.png"
   fi
 done
+# The contact supervisor on E1 with a part ten times stiffer than the scenario's, where
+# the defaults chatter (docs/supervisor.md): it lowers u_plus and the contact settles.
+out=$root/e1_stiff_supervisor_ode
+mkdir -p "$out"
+echo "hpfc demo: sim/scenarios/e1_circle_obstacle.ini, 100 kN/m part, supervisor on, plant ode -> $out/"
+"$build/hpfc-sim" sim/scenarios/e1_circle_obstacle.ini --plant ode --quiet --log "$out/log.csv" \
+  --set target.k=100000 --set controller.sup_enable=1 > "$out/metrics.json" || rc=$?
+gnuplot -e "log='$out/log.csv'; outdir='$out'; Fzref=15; Fxymax=20" tools/plot/run_plots.gp
+gnuplot -e "log='$out/log.csv'; outdir='$out'; Fzref=15; thr=1.0; calm=0.5" tools/plot/supervisor_plots.gp
+echo "  log $out/log.csv, metrics $out/metrics.json, plots $out/{constraints,path,force,supervisor}.png"
 echo
 # One JSON object per run: the metrics a user looks at first, one column per run.
 keys="status contacts losses_detected retracted t_first_contact max_Fz_touch TEC CCA E_eq_z E_eq_ab ERT max_F_xy_true max_F_lat_true normal_angle_mean normal_angle_max max_dFz_after final_mode"
