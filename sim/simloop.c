@@ -212,8 +212,8 @@ static void observe_metrics(sim_ctx *x, double t, const hpfc_input *in, const hp
     x->prev_contact = ps->target_contact;
 }
 
-/* The supervisor's decisions and the index it judged in one period. */
-static void observe_sup(sim_ctx *x, double t)
+/* The supervisor's decisions and its index in one period. */
+static void observe_sup(sim_ctx *x, double t, hpfc_mode mode)
 {
     const hpfc_sup *s = x->sup;
     sim_result *r = x->r;
@@ -221,9 +221,9 @@ static void observe_sup(sim_ctx *x, double t)
     r->sup_raised = s->raised;
     r->sup_min_scale = s->min_scale;
     r->sup_final_scale = s->scale;
-    if (!s->judged) return;
-    if (s->index > r->sup_max_index) r->sup_max_index = s->index;
-    if (s->index > x->sc->params.sup_threshold) r->sup_t_last_over = t;
+    /* in contact, where its stop index counts, blanked after a decision or not */
+    if (mode == HPFC_MODE_CONTACT && s->index > r->sup_max_index) r->sup_max_index = s->index;
+    if (s->judged && s->index > x->sc->params.sup_threshold) r->sup_t_last_over = t;
 }
 
 /* One log row: what the controller was given and did, and the plant's truth. */
@@ -280,7 +280,7 @@ static void observe(void *user, double t_loop, const hpfc_input *in, const hpfc_
     if (!ran) return;
     r->vel_clamps += (guard_flags & HPFC_GUARD_VEL_CLAMP) != 0;
     if (out->status == HPFC_OK) observe_modes(x, t, in, out);
-    if (x->sup) observe_sup(x, t);
+    if (x->sup) observe_sup(x, t, out->mode);
     observe_metrics(x, t, in, out);
     if (x->log) log_period(x, t, in, out, v);
     x->periods++;

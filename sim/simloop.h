@@ -54,7 +54,7 @@ typedef struct {
     int sup_lowered, sup_raised;  /**< its decisions */
     double sup_min_scale;         /**< lowest u_plus scale */
     double sup_final_scale;       /**< u_plus scale at the end */
-    double sup_max_index;         /**< largest index it judged, N */
+    double sup_max_index;         /**< largest index in contact, N */
     double sup_t_last_over;       /**< last judged period with the index above
                                        sup_threshold, s; -1 never */
     char why[320];
