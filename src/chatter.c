@@ -13,15 +13,17 @@
  * same expressions, so that the two agree bin for bin. */
 static int band_bins(int w, double Ts, double f0, double f1, int *k0)
 {
-    const double N = (double)w, df = 1.0 / (N * Ts);
-    double a, b;
+    const int half = w / 2; /* the highest bin, Nyquist for an even w */
+    double df, a, b;
     if (w < 4 || w > HPFC_CHATTER_W_MAX) return 0;
     if (!hpfc_is_finite(Ts) || !hpfc_is_finite(f0) || !hpfc_is_finite(f1)) return 0;
     if (!(Ts > 0.0) || !(f0 >= 0.0) || !(f1 > f0)) return 0;
+    /* b is at most half (<= 32) and a <= b below: both convert to int safely */
+    df = 1.0 / ((double)w * Ts);
     a = ceil(f0 / df);
     b = floor(f1 / df);
     if (a < 1.0) a = 1.0;
-    if (b > (double)(w / 2)) b = (double)(w / 2);
+    if (b > (double)half) b = (double)half;
     if (b < a) return 0;
     *k0 = (int)a;
     return (int)b - (int)a + 1;
