@@ -130,6 +130,23 @@ static int tracking_json(json_writer *w, int have_cmd, const double *t, const do
     return 0;
 }
 
+/* The log opened and its header read into rd, or NULL (said on stderr). */
+static FILE *open_log(const char *path, csv_reader *rd)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        perror(path);
+        return NULL;
+    }
+    csv_reader_init(rd, fp);
+    if (csv_next(rd) != CSV_OK) {
+        fprintf(stderr, "hpfc-tune: %s: no header\n", path);
+        fclose(fp);
+        return NULL;
+    }
+    return fp;
+}
+
 static int num_at(const csv_reader *rd, int c, double *dst)
 {
     return c >= rd->n || csv_parse_double(rd->cell[c], dst) != CSV_NUM_OK;
@@ -144,17 +161,8 @@ static int drive_main(const char *path, const hpfc_params *p, double wn_max)
     double *t = NULL, *qd = NULL, *cmd = NULL;
     size_t rows = 0, cap = 0;
     json_writer w;
-    FILE *fp = fopen(path, "r");
-    if (!fp) {
-        perror(path);
-        return 2;
-    }
-    csv_reader_init(&rd, fp);
-    if (csv_next(&rd) != CSV_OK) {
-        fprintf(stderr, "hpfc-tune: %s: no header\n", path);
-        fclose(fp);
-        return 2;
-    }
+    FILE *fp = open_log(path, &rd);
+    if (!fp) return 2;
     c_t = col(rd.cell, rd.n, "t");
     for (i = 0; i < 7; ++i) {
         char name[16];
@@ -291,17 +299,7 @@ int main(int argc, char **argv)
     }
     if (drive) return drive_main(path, &p, wn_max);
     if (hpfc_robot_sawyer(&chain) != HPFC_OK) return 3;
-    fp = fopen(path, "r");
-    if (!fp) {
-        perror(path);
-        return 2;
-    }
-    csv_reader_init(&rd, fp);
-    if (csv_next(&rd) != CSV_OK) {
-        fprintf(stderr, "hpfc-tune: %s: no header\n", path);
-        fclose(fp);
-        return 2;
-    }
+    if (!(fp = open_log(path, &rd))) return 2;
     {
         static const char *const phin[NC] = {"phi_z", "phi_a", "phi_b", "phi_in"};
         static const char *const fn[6] = {"fFx", "fFy", "fFz", "fTa", "fTb", "fTc"};
