@@ -165,7 +165,7 @@ static int drive_main(const char *path, const hpfc_params *p, double wn_max)
     if (!fp) return 2;
     c_t = col(rd.cell, rd.n, "t");
     for (i = 0; i < 7; ++i) {
-        char name[16];
+        char name[24]; /* "qd_cmd" and any int: 18 with the NUL */
         snprintf(name, sizeof name, "qd%d", i);
         c_qd[i] = col(rd.cell, rd.n, name);
         snprintf(name, sizeof name, "qd_cmd%d", i);
@@ -303,7 +303,7 @@ int main(int argc, char **argv)
     {
         static const char *const phin[NC] = {"phi_z", "phi_a", "phi_b", "phi_in"};
         static const char *const fn[6] = {"fFx", "fFy", "fFz", "fTa", "fTb", "fTc"};
-        char name[16];
+        char name[24]; /* "qd_cmd" and any int: 18 with the NUL */
         c_t = col(rd.cell, rd.n, "t");
         c_act = col(rd.cell, rd.n, "in_active");
         for (i = 0; i < 7; ++i) {
