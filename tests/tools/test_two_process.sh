@@ -35,6 +35,7 @@
 #  - a peer written from published clients (tests/tools/netft_peer.py: ATI's demo's
 #    netftapi2.xml and units, ros2_net_ft_driver's netftcalapi.xml) gets the same scale
 #    from the page and forces that equal the counts over the plant's own scale.
+# hpfc-tune --drive reads the nominal run's log (a lag between 5 ms and 0.2 s).
 # Real time: about 80 s. Three free UDP ports and a TCP port on 127.0.0.1 only, picked at
 # random.
 build=${BUILD:-build}
@@ -86,6 +87,14 @@ head -1 "$tmp/nominal.csv" | grep -q '^t,q0,q1,.*,status,reason,guard_flags$' &&
   && ok "nominal: --log has the header and $rows rows, one per cycle, none dropped" \
   || no "nominal: --log: $rows rows for $cyc cycles, dropped $(field "$tmp/nominal.json" log_dropped)"
 compare nominal
+# a robot's own log serves hpfc-tune --drive (docs/tracking.md): over real time and UDP the
+# fitted lag is longer than the plant's 10 ms (2026-12-25: 43 ms), so only its range is
+# held here, 5 ms to 0.2 s, with a proposal of positive gains
+"$build/hpfc-tune" --drive "$tmp/nominal.csv" > "$tmp/drive.json" 2> "$tmp/drive.err"
+dt=$(field "$tmp/drive.json" servo_tau); dk=$(field "$tmp/drive.json" K_Tp)
+awk -v t="$dt" -v k="$dk" 'BEGIN { exit !(t > 0.005 && t < 0.2 && k > 0) }' \
+  && ok "nominal: hpfc-tune --drive on hpfc-run's log: servo_tau $dt s, K_Tp $dk" \
+  || no "nominal: hpfc-tune --drive: $(cat "$tmp/drive.json" "$tmp/drive.err")"
 
 # Any arm from its URDF, end to end: the robot side serves the iiwa of the file, the
 # controller runs it from the same file (the home it finds in front of the arm)
