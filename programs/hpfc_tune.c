@@ -72,17 +72,33 @@ static int cmp_d(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static int grow_drive(double **t, double **qd, double **cmd, size_t *cap)
+/* The drives' samples of a log: t, and per row the measured qd and the command sent,
+ * n joints packed n to a row (the fit's layout). */
+typedef struct {
+    double *t, *qd, *cmd;
+    size_t rows, cap;
+    int n;
+} drive_log;
+
+static void drive_free(drive_log *d)
 {
-    size_t nc = *cap ? 2 * *cap : 4096;
-    double *a = realloc(*t, nc * sizeof *a), *b, *c;
+    free(d->t);
+    free(d->qd);
+    free(d->cmd);
+    d->t = d->qd = d->cmd = NULL;
+}
+
+static int drive_grow(drive_log *d)
+{
+    size_t nc = d->cap ? 2 * d->cap : 4096;
+    double *a = realloc(d->t, nc * sizeof *a), *b, *c;
     if (!a) return -1;
-    *t = a;
-    if (!(b = realloc(*qd, nc * 7 * sizeof *b))) return -1;
-    *qd = b;
-    if (!(c = realloc(*cmd, nc * 7 * sizeof *c))) return -1;
-    *cmd = c;
-    *cap = nc;
+    d->t = a;
+    if (!(b = realloc(d->qd, nc * (size_t)d->n * sizeof *b))) return -1;
+    d->qd = b;
+    if (!(c = realloc(d->cmd, nc * (size_t)d->n * sizeof *c))) return -1;
+    d->cmd = c;
+    d->cap = nc;
     return 0;
 }
 
@@ -93,11 +109,10 @@ static int grow_drive(double **t, double **qd, double **cmd, size_t *cap)
  * d is the drives' net delay plus half a period (the controller's picture of the arm is
  * on average that old); wn_delay keeps 45 deg. The recommendation is the smaller of that
  * and wn_max, the ceiling the level-1 tasks set (E1's lateral bound). */
-static int tracking_json(json_writer *w, int have_cmd, const double *t, const double *qd,
-                         const double *cmd, size_t rows, int n, const hpfc_params *p, double wn_max)
+static int tracking_json(json_writer *w, const drive_log *log, const hpfc_params *p, double wn_max)
 {
     drive_lag_fit f;
-    if (!have_cmd || drive_lag_fit_log(t, qd, cmd, rows, n, &f)) {
+    if (log == NULL || drive_lag_fit_log(log->t, log->qd, log->cmd, log->rows, log->n, &f)) {
         json_number(w, "tracking", (double)NAN, 6); /* null: no command columns, or no excitation */
         return -1;
     }
@@ -152,16 +167,17 @@ static int num_at(const csv_reader *rd, int c, double *dst)
     return c >= rd->n || csv_parse_double(rd->cell[c], dst) != CSV_NUM_OK;
 }
 
-/* --drive: the tracking fit alone, from any log with t, qd0.. and the commands sent
- * (hpfc-sim's qd_cmd0.., hpfc-run's v0..): a robot's log has no phi columns. */
-static int drive_main(const char *path, const hpfc_params *p, double wn_max)
+/* Reads the drives' columns of any log with t, qd0.. and the commands sent (hpfc-sim's
+ * qd_cmd0.., hpfc-run's v0..). 0: read; 1: the log lacks those columns (nothing said);
+ * 2: an unreadable log or a bad number, 3: out of memory (both said on stderr). */
+static int drive_read(const char *path, drive_log *d)
 {
     static csv_reader rd;
-    int c_t, c_qd[7], c_cmd[7], n = 0, i, fit;
-    double *t = NULL, *qd = NULL, *cmd = NULL;
-    size_t rows = 0, cap = 0;
-    json_writer w;
+    int c_t, c_qd[7], c_cmd[7], i, bad;
     FILE *fp = open_log(path, &rd);
+    d->t = d->qd = d->cmd = NULL;
+    d->rows = d->cap = 0;
+    d->n = 0;
     if (!fp) return 2;
     c_t = col(rd.cell, rd.n, "t");
     for (i = 0; i < 7; ++i) {
@@ -174,53 +190,56 @@ static int drive_main(const char *path, const hpfc_params *p, double wn_max)
             c_cmd[i] = col(rd.cell, rd.n, name);
         }
         if (c_qd[i] < 0 || c_cmd[i] < 0) break;
-        n = i + 1;
+        d->n = i + 1;
     }
-    if (c_t < 0 || n == 0) {
-        fprintf(stderr, "hpfc-tune: %s: --drive needs the columns t, qd0.. and qd_cmd0.. or v0..\n", path);
+    if (c_t < 0 || d->n == 0) {
         fclose(fp);
-        return 2;
+        return 1;
     }
     for (;;) {
+        const size_t r = d->rows, n = (size_t)d->n;
         csv_result cr = csv_next(&rd);
         if (cr == CSV_EOF) break;
-        if (cr != CSV_OK || (rows == cap && grow_drive(&t, &qd, &cmd, &cap))) {
+        if (cr != CSV_OK || (r == d->cap && drive_grow(d))) {
             fprintf(stderr, "hpfc-tune: %s:%ld: %s\n", path, rd.line,
                     cr != CSV_OK ? csv_result_str(cr) : "out of memory");
             fclose(fp);
-            free(t);
-            free(qd);
-            free(cmd);
+            drive_free(d);
             return cr != CSV_OK ? 2 : 3;
         }
-        {
-            int bad = num_at(&rd, c_t, &t[rows]) ? c_t : -1;
-            for (i = 0; bad < 0 && i < n; ++i) {
-                /* packed n to a row: the fit reads rows of n values */
-                if (num_at(&rd, c_qd[i], &qd[rows * (size_t)n + (size_t)i])) bad = c_qd[i];
-                else if (num_at(&rd, c_cmd[i], &cmd[rows * (size_t)n + (size_t)i])) bad = c_cmd[i];
-            }
-            if (bad >= 0) {
-                fprintf(stderr, "hpfc-tune: %s:%ld: bad number in column %d\n", path, rd.line, bad + 1);
-                fclose(fp);
-                free(t);
-                free(qd);
-                free(cmd);
-                return 2;
-            }
+        bad = num_at(&rd, c_t, &d->t[r]) ? c_t : -1;
+        for (i = 0; bad < 0 && i < d->n; ++i) {
+            if (num_at(&rd, c_qd[i], &d->qd[r * n + (size_t)i])) bad = c_qd[i];
+            else if (num_at(&rd, c_cmd[i], &d->cmd[r * n + (size_t)i])) bad = c_cmd[i];
         }
-        ++rows;
+        if (bad >= 0) {
+            fprintf(stderr, "hpfc-tune: %s:%ld: bad number in column %d\n", path, rd.line, bad + 1);
+            fclose(fp);
+            drive_free(d);
+            return 2;
+        }
+        d->rows++;
     }
     fclose(fp);
+    return 0;
+}
+
+/* --drive: the tracking fit alone (a robot's log has no phi columns). */
+static int drive_main(const char *path, const hpfc_params *p, double wn_max)
+{
+    drive_log d;
+    json_writer w;
+    int fit, st = drive_read(path, &d);
+    if (st == 1)
+        fprintf(stderr, "hpfc-tune: %s: --drive needs the columns t, qd0.. and qd_cmd0.. or v0..\n", path);
+    if (st) return st == 1 ? 2 : st;
     json_begin(&w, stdout);
     json_string(&w, "log", path);
-    json_int(&w, "joints", n);
-    json_uint(&w, "rows", rows);
-    fit = tracking_json(&w, 1, t, qd, cmd, rows, n, p, wn_max);
+    json_int(&w, "joints", d.n);
+    json_uint(&w, "rows", d.rows);
+    fit = tracking_json(&w, &d, p, wn_max);
     json_end(&w);
-    free(t);
-    free(qd);
-    free(cmd);
+    drive_free(&d);
     if (output_close(stdout, "hpfc-tune", "standard output")) return 2;
     if (fit) {
         fprintf(stderr, "hpfc-tune: %s: the drives' lag is undetermined (fewer than 20 rows, no "
@@ -248,10 +267,8 @@ int main(int argc, char **argv)
     int have_prev = 0, prev_act = 0;
     unsigned undetermined = 0;
     size_t rows = 0;
-    /* the drives' samples: t, qd and the command of every row (when the log has them) */
-    int c_cmd[7], have_cmd = 1;
-    double *lt = NULL, *lqd = NULL, *lcmd = NULL;
-    size_t lcap = 0;
+    drive_log drv;
+    int drv_st;
     FILE *fp;
 
     hpfc_params_default(&p);
@@ -315,10 +332,6 @@ int main(int argc, char **argv)
             c_qdd[i] = col(rd.cell, rd.n, name);
             if (c_q[i] < 0 || c_qd[i] < 0 || c_qdd[i] < 0) c_t = -1;
         }
-        for (i = 0; i < 7; ++i) {
-            snprintf(name, sizeof name, "qd_cmd%d", i);
-            if ((c_cmd[i] = col(rd.cell, rd.n, name)) < 0) have_cmd = 0;
-        }
         for (i = 0; i < NC; ++i)
             if ((c_phi[i] = col(rd.cell, rd.n, phin[i])) < 0) c_t = -1;
         for (i = 0; i < 6; ++i)
@@ -360,14 +373,6 @@ int main(int argc, char **argv)
         }
         for (i = 0; i < NC; ++i) NUM(c_phi[i], phi[i]);
         for (i = 0; i < 6; ++i) NUM(c_F[i], F[i]);
-        if (have_cmd) {
-            if (rows == lcap && grow_drive(&lt, &lqd, &lcmd, &lcap)) return 3;
-            lt[rows] = t;
-            for (i = 0; i < 7; ++i) {
-                lqd[rows * 7 + (size_t)i] = qd[i];
-                NUM(c_cmd[i], lcmd[rows * 7 + (size_t)i]);
-            }
-        }
         ++rows;
         if (hpfc_kin_eval(&chain, q, &kin) != HPFC_OK) continue;
         /* A_1's rows as hpfc_step forms them (docs/method.md sec. 2.6) */
@@ -408,6 +413,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "hpfc-tune: %s: no data rows after the header: nothing to estimate\n", path);
         free_samples(xs, vs, ys);
         return 2;
+    }
+    /* the drives' fit reads the log again, as --drive does; one without those columns
+     * has "tracking": null */
+    drv_st = drive_read(path, &drv);
+    if (drv_st >= 2) {
+        free_samples(xs, vs, ys);
+        return drv_st;
     }
     {
         static const char *const names[NC] = {"z", "a", "b", "in"};
@@ -474,13 +486,11 @@ int main(int argc, char **argv)
         json_string(&w, "verdict", undetermined ? "undetermined"
                                    : margin * need <= p.u_plus ? "u_plus suffices"
                                                                : "u_plus below the reaching bound");
-        (void)tracking_json(&w, have_cmd, lt, lqd, lcmd, rows, 7, &p, wn_max);
+        (void)tracking_json(&w, drv_st == 0 ? &drv : NULL, &p, wn_max);
         json_end(&w);
     }
     free_samples(xs, vs, ys);
-    free(lt);
-    free(lqd);
-    free(lcmd);
+    if (drv_st == 0) drive_free(&drv);
     if (output_close(stdout, "hpfc-tune", "standard output")) return 2;
     if (undetermined) {
         fprintf(stderr, "hpfc-tune: %s: no bound for every constraint that acted (fewer than %d "
