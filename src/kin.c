@@ -10,6 +10,7 @@
 
 #include "finite.h"
 #include "kin_stage.h"
+#include "vec3.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -632,13 +633,6 @@ void hpfc_kin_stage(const hpfc_chain *c, const double *q, hpfc_kin *out)
     }
 }
 
-static inline void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* Column i is [z_i x r_i; z_i], r_i = p - o_i. Both turn with the links before joint i
  * (omega_{i-1}): dz_i/dt = omega_{i-1} x z_i, dr_i/dt = v - v(o_i), and the joints
  * before i move o_i at v(o_i) = sum_{j<i} J_v,j qd_j - omega_{i-1} x r_i. One pass. */
@@ -655,11 +649,11 @@ void hpfc_kin_bias(const hpfc_kin *k, const double *qd, double base[6], double t
         const double rr[3] = {k->tcp.p[0] - k->frame[i].p[0], k->tcp.p[1] - k->frame[i].p[1],
                               k->tcp.p[2] - k->frame[i].p[2]};
         double zd[3], wr[3], rd[3], t1[3], t2[3];
-        cross3(w, z, zd);
-        cross3(w, rr, wr);
+        hpfc_cross3(w, z, zd);
+        hpfc_cross3(w, rr, wr);
         for (r = 0; r < 3; ++r) rd[r] = v[r] - (vs[r] - wr[r]);
-        cross3(zd, rr, t1);
-        cross3(z, rd, t2);
+        hpfc_cross3(zd, rr, t1);
+        hpfc_cross3(z, rd, t2);
         for (r = 0; r < 3; ++r) {
             al[r] += (t1[r] + t2[r]) * qd[i];
             aw[r] += zd[r] * qd[i];
@@ -668,7 +662,7 @@ void hpfc_kin_bias(const hpfc_kin *k, const double *qd, double base[6], double t
         }
     }
     /* d/dt (R' x) = R' (dx/dt - omega x x); for the angular part omega x omega = 0 */
-    cross3(w, v, wv);
+    hpfc_cross3(w, v, wv);
     for (r = 0; r < 3; ++r) {
         base[r] = al[r];
         base[3 + r] = aw[r];

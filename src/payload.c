@@ -10,19 +10,13 @@
 #include "hpfc/svd.h"
 
 #include "finite.h"
-
-static void cross(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
+#include "vec3.h"
 
 void hpfc_payload_weight(const hpfc_payload *p, const double g_s[3], double w[6])
 {
     int i;
     for (i = 0; i < 3; ++i) w[i] = p->mass * g_s[i];
-    cross(p->com, w, &w[3]);
+    hpfc_cross3(p->com, w, &w[3]);
 }
 
 hpfc_status hpfc_payload_compensate(const hpfc_payload *p, const double g_s[3],
