@@ -46,7 +46,7 @@ static void log_header(FILE *f, int n)
     fprintf(f, ",sigma_z,sigma_a,sigma_b,phi_z,phi_a,phi_b,sigma_in,phi_in,in_active");
     fprintf(f, ",tcp_x,tcp_y,tcp_z,tcp_rx,tcp_ry,tcp_rz,true_Fx,true_Fy,true_Fz");
     fprintf(f, ",target_contact,obstacle_contact,status,mode,events,limit_flags,jl_mask,track_err,normal_angle");
-    fprintf(f, ",sup_index,sup_scale,sup_judged,sup_events\n");
+    fprintf(f, ",sup_index,sup_scale,sup_judged,sup_events,rank1,rank2,s1_min,s2_min,alpha2\n");
 }
 
 static void put6(FILE *f, const double *x)
@@ -226,6 +226,17 @@ static void observe_sup(sim_ctx *x, double t, hpfc_mode mode)
     if (s->judged && s->index > x->sc->params.sup_threshold) r->sup_t_last_over = t;
 }
 
+/* The smallest singular value a level kept, how near it is to losing rank (0: no level
+ * or a failed one). Computed here, in the observer, not by the step. */
+static double level_min_sv(const hpfc_output *out, int level)
+{
+    double s[HPFC_MAT_MAX];
+    const int p = hpfc_output_sv(out, level, s);
+    const int kept = level == 1 ? out->rank1 : out->rank2;
+    if (p <= 0 || kept <= 0) return 0.0;
+    return s[(kept < p ? kept : p) - 1];
+}
+
 /* One log row: what the controller was given and did, and the plant's truth. */
 static void log_period(const sim_ctx *x, double t, const hpfc_input *in, const hpfc_output *out,
                        const double *v)
@@ -258,10 +269,12 @@ static void log_period(const sim_ctx *x, double t, const hpfc_input *in, const h
     fprintf(log, ",%d,%u,%u,%u,%.9g,%.9g", (int)out->mode, out->events, out->limit_flags,
             out->jl_mask, x->err, x->angle);
     if (x->sup)
-        fprintf(log, ",%.9g,%.9g,%d,%u\n", x->sup->index, x->sup->scale, x->sup->judged,
+        fprintf(log, ",%.9g,%.9g,%d,%u", x->sup->index, x->sup->scale, x->sup->judged,
                 x->sup->events);
     else
-        fprintf(log, ",0,1,0,0\n");
+        fprintf(log, ",0,1,0,0");
+    fprintf(log, ",%d,%d,%.9g,%.9g,%.9g\n", out->rank1, out->rank2, level_min_sv(out, 1),
+            level_min_sv(out, 2), out->alpha[1]);
 }
 
 /* The observer of every cycle: only the periods in which the controller ran are logged
