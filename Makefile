@@ -67,7 +67,7 @@ TEST_SRC  := $(wildcard tests/unit/test_*.c)
 TEST_BIN  := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 TSUP_SRC  := $(wildcard tests/support/*.c)
 TSUP_OBJ  := $(patsubst tests/support/%.c,$(BUILD)/obj/tests/support/%.o,$(TSUP_SRC))
-# Only the pseudoinverse test links LAPACK: it is the oracle, never a dependency.
+# Only the pseudoinverse and priority tests link LAPACK: the oracle, never a dependency.
 LAPACK_LIBS := -llapack -lblas
 # -pthread: the port layer's log writer thread (port/logwriter.c)
 TEST_LIBS   := -lcmocka -lm -pthread
@@ -173,6 +173,7 @@ $(BUILD)/obj/tests/support/%.o: tests/support/%.c
 
 # The core's unit tests: the core, its private headers and tests/support, nothing else.
 $(BUILD)/tests/test_pinv: LDLIBS_EXTRA := $(LAPACK_LIBS)
+$(BUILD)/tests/test_priority: LDLIBS_EXTRA := $(LAPACK_LIBS)
 $(BUILD)/tests/%: tests/unit/%.c $(LIB) $(TSUP_OBJ)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS_CORE) -Isrc -Itests/support $(HOST_CFLAGS) $(DEPFLAGS) $< $(TSUP_OBJ) $(LIB) $(LDLIBS_EXTRA) $(TEST_LIBS) -o $@

@@ -130,8 +130,7 @@ static long long now_ns()
 static hpfc_chain chain_of(const timing_class &c)
 {
     hpfc_chain ch;
-    if (c.panda) (void)hpfc_robot_panda(&ch);
-    else (void)hpfc_robot_sawyer(&ch);
+    (void)timing_chain(&c, &ch);
     return ch;
 }
 

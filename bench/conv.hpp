@@ -35,7 +35,18 @@ struct Tasks {
     int comp2[6];                   // twist component of each level-2 row
     double b3[HPFC_MAX_DOF];
     unsigned limit_flags;           // HPFC_LIM_* of the joint-limit rows
+    int jl;                         // joint-limit rows, the last of A1
+    int rows1b;                     // rows after rows1 solved as a second stage of level 1
 };
+
+// Level 2's damping (docs/method.md sec. 2.8): lambda^2 from the smallest kept singular
+// value, 0 above dls_eps; each kept gain 1/s becomes s / (s^2 + lambda^2).
+inline double dls_lambda2(double s_min, double eps, double lam)
+{
+    if (!(lam > 0.0) || !(s_min < eps)) return 0.0;
+    const double q = s_min / eps;
+    return lam * lam * (1.0 - q * q);
+}
 
 // Rotation vector of R, as the conventional code gets it: through Eigen's AngleAxis.
 inline Eigen::Vector3d rotvec(const Eigen::Matrix3d &R)
@@ -207,6 +218,8 @@ public:
             for (int i = t.rows1; i < t.rows1 + jl; ++i)
                 for (int j = 0; j < n; ++j) t.A1[i][j] = A.a[i][j];
             t.rows1 += jl;
+            t.jl = jl;
+            t.rows1b = 0;
         }
 
         // Lines 11-12: level 2 on the selected components, errors saturated.
@@ -291,13 +304,22 @@ private:
 
 // The pseudoinverse as it is usually written with Eigen (the well-known select()
 // snippet), with hpfc's truncation rule s_i > max(rtol s_0, atol).
-inline Eigen::MatrixXd pinv_dyn(const Eigen::MatrixXd &M, double rtol, double atol, int &rank)
+// With eps and lam (level 2) the damped pseudoinverse, and in *P0 the undamped one from
+// the same SVD: the projector comes from P0, as hpfc's null space is the undamped one.
+inline Eigen::MatrixXd pinv_dyn(const Eigen::MatrixXd &M, double rtol, double atol, int &rank,
+                                double eps = 0.0, double lam = 0.0, Eigen::MatrixXd *P0 = nullptr)
 {
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd &s = svd.singularValues();
     const double thr = std::max(rtol * s(0), atol);
     rank = static_cast<int>((s.array() > thr).count());
-    const Eigen::VectorXd sinv = (s.array() > thr).select(s.array().inverse(), 0.0);
+    const double l2 = rank > 0 ? dls_lambda2(s(rank - 1), eps, lam) : 0.0;
+    if (P0 != nullptr) {
+        const Eigen::VectorXd s0 = (s.array() > thr).select(s.array().inverse(), 0.0);
+        *P0 = svd.matrixV() * s0.asDiagonal() * svd.matrixU().transpose();
+    }
+    const Eigen::VectorXd sinv =
+        (s.array() > thr).select(s.array() / (s.array().square() + l2), 0.0);
     return svd.matrixV() * sinv.asDiagonal() * svd.matrixU().transpose();
 }
 
@@ -324,6 +346,19 @@ struct DynSolver {
         if (rank < t.rows1) return 1;
         qdd += P * (b1 - A1 * qdd);
         N = N * (I - P * M);
+        if (t.rows1b > 0) {
+            MatrixXd B(t.rows1b, n);
+            VectorXd bb(t.rows1b);
+            for (int i = 0; i < t.rows1b; ++i) {
+                for (int j = 0; j < n; ++j) B(i, j) = t.A1[t.rows1 + i][j];
+                bb(i) = t.b1[t.rows1 + i];
+            }
+            M = B * N;
+            P = pinv_dyn(M, p.pinv_rtol, p.pinv_atol, rank);
+            if (rank < t.rows1b) return 1;
+            qdd += P * (bb - B * qdd);
+            N = N * (I - P * M);
+        }
         for (int j = 0; j < n; ++j) share[0][j] = qdd(j);
         if (t.rows2 > 0) {
             MatrixXd A2(t.rows2, n);
@@ -333,9 +368,10 @@ struct DynSolver {
                 b2(i) = t.b2[i];
             }
             M = A2 * N;
-            P = pinv_dyn(M, p.pinv_rtol, p.pinv_atol, rank);
+            MatrixXd P0;
+            P = pinv_dyn(M, p.pinv_rtol, p.pinv_atol, rank, p.dls_eps, p.dls_lambda, &P0);
             qdd += P * (b2 - A2 * qdd);
-            N = N * (I - P * M);
+            N = N * (I - P0 * M);
         }
         for (int j = 0; j < n; ++j) share[1][j] = qdd(j) - share[0][j];
         if (n > 6) {
@@ -356,7 +392,8 @@ struct DynSolver {
 // the run-time count picks the instance, so each SVD has exactly hpfc's size.
 template <int R>
 Eigen::Matrix<double, 7, R> pinv_fix(const Eigen::Matrix<double, R, 7> &M, double rtol, double atol,
-                                     int &rank)
+                                     int &rank, double eps = 0.0, double lam = 0.0,
+                                     Eigen::Matrix<double, 7, R> *P0 = nullptr)
 {
     const int K = R < 7 ? R : 7;
     // Fixed-size matrices cannot have thin U and V: full ones, as the docs say.
@@ -364,14 +401,21 @@ Eigen::Matrix<double, 7, R> pinv_fix(const Eigen::Matrix<double, R, 7> &M, doubl
     const Eigen::Matrix<double, K, 1> s = svd.singularValues();
     const double thr = std::max(rtol * s(0), atol);
     rank = static_cast<int>((s.array() > thr).count());
-    const Eigen::Matrix<double, K, 1> sinv = (s.array() > thr).select(s.array().inverse(), 0.0);
+    const double l2 = rank > 0 ? dls_lambda2(s(rank - 1), eps, lam) : 0.0;
+    if (P0 != nullptr) {
+        const Eigen::Matrix<double, K, 1> s0 = (s.array() > thr).select(s.array().inverse(), 0.0);
+        *P0 = svd.matrixV().template leftCols<K>() * s0.asDiagonal() *
+              svd.matrixU().template leftCols<K>().transpose();
+    }
+    const Eigen::Matrix<double, K, 1> sinv =
+        (s.array() > thr).select(s.array() / (s.array().square() + l2), 0.0);
     return svd.matrixV().template leftCols<K>() * sinv.asDiagonal() *
            svd.matrixU().template leftCols<K>().transpose();
 }
 
 template <int R>
 int level_fix(const double (*Ar)[HPFC_MAX_DOF], const double *br, const hpfc_params &p, Mat7 &N,
-              Vec7 &qdd)
+              Vec7 &qdd, bool damped = false)
 {
     Eigen::Matrix<double, R, 7> A;
     Eigen::Matrix<double, R, 1> b;
@@ -381,23 +425,26 @@ int level_fix(const double (*Ar)[HPFC_MAX_DOF], const double *br, const hpfc_par
     }
     const Eigen::Matrix<double, R, 7> M = A * N;
     int rank;
-    const Eigen::Matrix<double, 7, R> P = pinv_fix<R>(M, p.pinv_rtol, p.pinv_atol, rank);
+    Eigen::Matrix<double, 7, R> P0;
+    const Eigen::Matrix<double, 7, R> P =
+        damped ? pinv_fix<R>(M, p.pinv_rtol, p.pinv_atol, rank, p.dls_eps, p.dls_lambda, &P0)
+               : pinv_fix<R>(M, p.pinv_rtol, p.pinv_atol, rank);
     qdd += P * (b - A * qdd);
-    N = N * (Mat7::Identity() - P * M);
+    N = N * (Mat7::Identity() - (damped ? P0 : P) * M);
     return rank;
 }
 
 inline int level_fix_rows(int rows, const double (*Ar)[HPFC_MAX_DOF], const double *br,
-                          const hpfc_params &p, Mat7 &N, Vec7 &qdd)
+                          const hpfc_params &p, Mat7 &N, Vec7 &qdd, bool damped = false)
 {
     switch (rows) {
-    case 1: return level_fix<1>(Ar, br, p, N, qdd);
-    case 2: return level_fix<2>(Ar, br, p, N, qdd);
-    case 3: return level_fix<3>(Ar, br, p, N, qdd);
-    case 4: return level_fix<4>(Ar, br, p, N, qdd);
-    case 5: return level_fix<5>(Ar, br, p, N, qdd);
-    case 6: return level_fix<6>(Ar, br, p, N, qdd);
-    default: return level_fix<7>(Ar, br, p, N, qdd); // joint-limit rows: up to n
+    case 1: return level_fix<1>(Ar, br, p, N, qdd, damped);
+    case 2: return level_fix<2>(Ar, br, p, N, qdd, damped);
+    case 3: return level_fix<3>(Ar, br, p, N, qdd, damped);
+    case 4: return level_fix<4>(Ar, br, p, N, qdd, damped);
+    case 5: return level_fix<5>(Ar, br, p, N, qdd, damped);
+    case 6: return level_fix<6>(Ar, br, p, N, qdd, damped);
+    default: return level_fix<7>(Ar, br, p, N, qdd, damped); // joint-limit rows: up to n
 
     }
 }
@@ -423,8 +470,11 @@ struct FixSolver {
         Vec7 qdd = Vec7::Zero();
         const int rank1 = level_fix_rows(t.rows1, t.A1, t.b1, p, N, qdd);
         if (rank1 < t.rows1) return 1;
+        if (t.rows1b > 0 &&
+            level_fix_rows(t.rows1b, &t.A1[t.rows1], &t.b1[t.rows1], p, N, qdd) < t.rows1b)
+            return 1;
         for (int j = 0; j < 7; ++j) share[0][j] = qdd(j);
-        if (t.rows2 > 0) (void)level_fix_rows(t.rows2, t.A2, t.b2, p, N, qdd);
+        if (t.rows2 > 0) (void)level_fix_rows(t.rows2, t.A2, t.b2, p, N, qdd, true);
         for (int j = 0; j < 7; ++j) share[1][j] = qdd(j) - share[0][j];
         level3_fix(t, p, N, qdd, share[2]);
         return 0;
@@ -455,13 +505,58 @@ struct PadSolver {
         const int rank1 = t.rows1 <= 4 ? level_fix<4>(A1, b1, p, N, qdd)
                                        : level_fix_rows(t.rows1, A1, b1, p, N, qdd);
         if (rank1 < t.rows1) return 1;
+        if (t.rows1b > 0 &&
+            level_fix_rows(t.rows1b, &t.A1[t.rows1], &t.b1[t.rows1], p, N, qdd) < t.rows1b)
+            return 1;
         for (int j = 0; j < 7; ++j) share[0][j] = qdd(j);
-        (void)level_fix<6>(A2, b2, p, N, qdd);
+        (void)level_fix<6>(A2, b2, p, N, qdd, true);
         for (int j = 0; j < 7; ++j) share[1][j] = qdd(j) - share[0][j];
         level3_fix(t, p, N, qdd, share[2]);
         return 0;
     }
 };
+
+// The release of the joint-limit rows (hpfc's solve_stage): the rows of joints at rest in
+// their zones (A_r qd <= K_jl K_sj) are left out and the levels solved; if that command
+// moves each of those joints off its limit at least as fast as its row asks, the rows
+// are released, else they are solved as a second stage of level 1.
+template <class Solver>
+int solve_release(Tasks &t, const hpfc_params &p, const double *qd,
+                  double (*share)[HPFC_MAX_DOF])
+{
+    const int all = t.rows1, base = all - t.jl;
+    auto dot = [&](int row, const double *x) {
+        double a = 0.0;
+        for (int j = 0; j < t.n; ++j) a += t.A1[row][j] * x[j];
+        return a;
+    };
+    // the candidates to the end, in the order hpfc_step moves them
+    int keep = all;
+    for (int row = all - 1; row >= base; --row) {
+        if (!(dot(row, qd) <= p.K_jl * p.K_sj)) continue;
+        if (row != --keep) {
+            for (int j = 0; j < t.n; ++j) std::swap(t.A1[row][j], t.A1[keep][j]);
+            std::swap(t.b1[row], t.b1[keep]);
+        }
+    }
+    if (keep == all) return Solver::solve(t, p, share);
+    t.rows1 = keep;
+    const int r = Solver::solve(t, p, share);
+    t.rows1 = all;
+    if (r != 0) return r;
+    double qdd[HPFC_MAX_DOF];
+    for (int j = 0; j < t.n; ++j) qdd[j] = share[0][j] + share[1][j] + share[2][j];
+    bool met = true;
+    for (int row = keep; row < all; ++row) met = met && dot(row, qdd) <= t.b1[row];
+    if (met) return 0;
+    // hpfc adds the judged rows to level 1 in the null space of the others
+    t.rows1 = keep;
+    t.rows1b = all - keep;
+    const int r2 = Solver::solve(t, p, share);
+    t.rows1 = all;
+    t.rows1b = 0;
+    return r2;
+}
 
 // One controller: the shared period and a solver; qdd is zero on every error.
 template <class Solver>
@@ -475,7 +570,7 @@ public:
         for (int j = 0; j < HPFC_MAX_DOF; ++j) qdd[j] = 0.0;
         hpfc_status st = period_.tasks(in, t_);
         if (st != HPFC_OK) return st;
-        const int r = Solver::solve(t_, p_, share);
+        const int r = solve_release<Solver>(t_, p_, in.qd, share);
         if (r == 1) st = HPFC_E_RANK_LOSS;
         else if (r != 0) st = HPFC_E_DIM;
         if (st == HPFC_OK) {

@@ -40,7 +40,7 @@ static const key_desc keys[] = {
     KR(K_Tv), KR(K_Tp), KR(u_plus_T), KR(e_pos_max), KR(e_rot_max),
     KR(K_3v), KR(K_3p),
     {"q0", KT_QVEC, offsetof(hpfc_params, q0)},
-    KR(pinv_rtol), KR(pinv_atol), KR(dt_min_ratio), KR(dt_max_ratio), KR(q_margin),
+    KR(pinv_rtol), KR(pinv_atol), KR(dls_eps), KR(dls_lambda), KR(dt_min_ratio), KR(dt_max_ratio), KR(q_margin),
     KR(qd_ratio),
     KR(F_contact_on), KR(F_contact_off), KR(t_contact_loss), KR(v_approach),
     KR(a_approach), KR(approach_max), KR(approach_align), KR(v_retract), KR(retract_dist),

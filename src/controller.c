@@ -496,18 +496,212 @@ static void commit(hpfc_state *s, const hpfc_input *in, const double F[6],
     s->started = 1;
 }
 
+static void level_tol(const hpfc_params *p, hpfc_pinv_tol *tol)
+{
+    tol->rtol = p->pinv_rtol;
+    tol->atol = p->pinv_atol;
+}
+
+/* Lines 15-16: the first rows rows of level 1 (w->A1, b1) as one level, from N_0 = I.
+ * Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed and the
+ * step stops (HPFC_E_RANK_LOSS), so a partial level 1 is not worth computing. */
+static hpfc_status level1_solve(hpfc_ctrl *c, const double *b1, int rows, hpfc_nullspace *ns,
+                                double *qdd, hpfc_output *out)
+{
+    hpfc_work *w = &c->work;
+    hpfc_pinv_tol tol;
+    hpfc_status st;
+    int i;
+    level_tol(&c->params, &tol);
+    for (i = 0; i < c->chain.n; ++i) qdd[i] = 0.0;
+    (void)hpfc_nullspace_init(ns, c->chain.n);
+    w->A1.rows = rows;
+    st = hpfc_level_add(ns, &w->A1, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0],
+                        HPFC_LEVEL_WHOLE);
+    if (st != HPFC_OK) return st;
+    return out->rank1 < rows ? HPFC_E_RANK_LOSS : HPFC_OK;
+}
+
+/* Rows from..to of level 1, the joint-limit rows judged for release, added to it in the
+ * null space of the others: the same qdd and N_1 as one level of them all, which are
+ * solved only when the rows are kept (docs/method.md sec. 2.7). */
+static hpfc_status level1_judged(hpfc_ctrl *c, const double *b1, int from, int to,
+                                 hpfc_nullspace *ns, double *qdd, hpfc_output *out)
+{
+    hpfc_work *w = &c->work;
+    hpfc_pinv_tol tol;
+    hpfc_status st;
+    int r, j, rank;
+    level_tol(&c->params, &tol);
+    w->Ajl.rows = to - from;
+    w->Ajl.cols = c->chain.n;
+    for (r = from; r < to; ++r) {
+        for (j = 0; j < c->chain.n; ++j) w->Ajl.a[r - from][j] = w->A1.a[r][j];
+        w->bjl[r - from] = b1[r];
+    }
+    st = hpfc_level_add(ns, &w->Ajl, w->bjl, &tol, qdd, &w->svd, &rank, NULL, HPFC_LEVEL_WHOLE);
+    if (st != HPFC_OK) return st;
+    out->rank1 += rank;
+    return rank < to - from ? HPFC_E_RANK_LOSS : HPFC_OK;
+}
+
+/* Lines 17-19 after level 1 (qdd, ns; w->A, w->b hold level 2): the three levels'
+ * shares of the command, before the limits. */
+static hpfc_status levels23(hpfc_ctrl *c, const hpfc_input *in, hpfc_nullspace *ns,
+                            double *qdd, double share[3][HPFC_MAX_DOF], hpfc_output *out)
+{
+    hpfc_work *w = &c->work;
+    const hpfc_params *p = &c->params;
+    const int n = c->chain.n;
+    hpfc_pinv_tol tol;
+    double r3[HPFC_MAX_DOF];
+    int i;
+
+    level_tol(p, &tol);
+    for (i = 0; i < n; ++i) {
+        share[0][i] = qdd[i];
+        share[1][i] = share[2][i] = 0.0;
+    }
+    if (w->A.rows > 0) {
+        const hpfc_level_damping damp = {p->dls_eps, p->dls_lambda};
+        const hpfc_status st = hpfc_level_add_damped(ns, &w->A, w->b, &tol, &damp, qdd, &w->svd,
+                                                     &out->rank2, &out->factor[1], 0);
+        if (st != HPFC_OK) return st;
+        out->res[1] = residual(&w->A, w->b, qdd);
+        for (i = 0; i < n; ++i) share[1][i] = qdd[i] - share[0][i];
+    }
+
+    /* Lines 13-14 and 19: level 3, A_3 = I, so pinv(A_3 N_2) = N_2 (a projector). It acts
+     * where the arm has joints beyond the components the levels above ask for: always on
+     * a redundant arm (n > 6, the paper), and on a shorter one only when rows1 + rows2 < n
+     * (level 2 tracks fewer components). Otherwise whatever N_2 leaves is a direction the
+     * rank rule dropped from a near-singular level 2, which still moves the components
+     * level 2 tracks: a home pull there would drag them where level 2 no longer corrects
+     * (docs/method.md sec. 2.9). Either way res3 says what level 3 missed. The row counts
+     * are read back from where levels 1 and 2 left them (w->A holds level 2): held in
+     * registers across level 2 they cost the redundant arm's path instructions. */
+    if (n > 6 || out->rows1 + w->A.rows < n) {
+        double b3[HPFC_MAX_DOF], s2 = 0.0;
+        for (i = 0; i < n; ++i) {
+            b3[i] = level3_b(p, in, i);
+            r3[i] = b3[i] - qdd[i];
+        }
+        hpfc_nullspace_project(ns, r3, r3);
+        for (i = 0; i < n; ++i) {
+            qdd[i] += r3[i];
+            share[2][i] = r3[i];
+            s2 += (qdd[i] - b3[i]) * (qdd[i] - b3[i]);
+        }
+        out->rank3 = n - ns->k;
+        out->res[2] = out->res3 = sqrt(s2);
+    } else {
+        /* Level 3 gets nothing: qdd_c is levels 1-2 alone (res[2] stays 0: the level is
+         * absent, as before). */
+        out->res3 = level3_missed(p, in, qdd, n);
+    }
+    return HPFC_OK;
+}
+
+/* A_r x for row r of level 1 */
+static double row_dot(const hpfc_mat *A1, int r, const double *x, int n)
+{
+    double a = 0.0;
+    int j;
+    for (j = 0; j < n; ++j) a += A1->a[r][j] * x[j];
+    return a;
+}
+
+/* The joint-limit rows of joints at rest in their zones (moving towards the limit
+ * slower than K_sj / K_jl) to the end of level 1; returns where they start. */
+static int jl_candidates(hpfc_mat *A1, double *b1, int base, int rows1, const double *qd,
+                         double rest, int n)
+{
+    int r, j, keep = rows1;
+    for (r = rows1 - 1; r >= base; --r) {
+        if (!(row_dot(A1, r, qd, n) <= rest)) continue;
+        if (r != --keep) {
+            double t;
+            for (j = 0; j < n; ++j) {
+                t = A1->a[r][j];
+                A1->a[r][j] = A1->a[keep][j];
+                A1->a[keep][j] = t;
+            }
+            t = b1[r];
+            b1[r] = b1[keep];
+            b1[keep] = t;
+        }
+    }
+    return keep;
+}
+
+/* Lines 7-19: levels 1-3. A joint-limit row stays only while the tasks push its joint
+ * into the limit: with the row of every joint whose phi >= 0 a joint could never leave a
+ * limit it rests on (phi = 0 asks for qdd = 0), and the arm, one joint short, contorts
+ * itself to follow a path that the joint, free, reaches again. The rows of joints at rest
+ * in their zones are judged: levels 2 and 3 are solved first without them, and if that
+ * command moves every one of those joints off its limit at least as fast as its row asks
+ * (A_r qdd <= b_r) they are released; otherwise they join level 1 (in the null space of
+ * its other rows, from the same factorisation) and levels 2 and 3 are solved again. A
+ * joint still braking towards its limit keeps its row unjudged. So every joint in its
+ * zone follows its row or moves off faster (docs/joint-limits.md). HPFC_E_RANK_LOSS when
+ * level 1 loses rank (the caller still commits); any other error refuses the period. */
+static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, int rows1,
+                               const double dref[6], const double ddref[6], hpfc_output *out,
+                               double *qdd, double share[3][HPFC_MAX_DOF])
+{
+    hpfc_work *w = &c->work;
+    const int n = c->chain.n;
+    hpfc_nullspace ns, ns1;
+    double qdd1[HPFC_MAX_DOF];
+    hpfc_status st;
+    int r, j, rows2, keep, met = 1;
+
+    keep = out->jl_rows == 0 ? rows1
+                             : jl_candidates(&w->A1, b1, rows1 - out->jl_rows, rows1, in->qd,
+                                             c->params.K_jl * c->params.K_sj, n);
+    out->rows1 = keep;
+    st = level1_solve(c, b1, keep, &ns, qdd, out);
+    if (st == HPFC_E_RANK_LOSS) out->rows1 = rows1; /* the level as it was asked */
+    if (st != HPFC_OK) return st;
+    out->res[0] = residual(&w->A1, b1, qdd);
+
+    /* Lines 11-12: level 2's rows, the same with or without the judged rows */
+    rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
+    if (!(hpfc_finite_acc(hpfc_finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
+        return HPFC_E_RANGE;
+    if (keep == rows1) return levels23(c, in, &ns, qdd, share, out);
+
+    ns1 = ns;
+    for (j = 0; j < n; ++j) qdd1[j] = qdd[j];
+    st = levels23(c, in, &ns, qdd, share, out);
+    if (st != HPFC_OK) return st;
+    for (r = keep; r < rows1; ++r) met &= row_dot(&w->A1, r, qdd, n) <= b1[r];
+    if (met) {
+        for (r = keep; r < rows1; ++r)
+            for (j = 0; j < n; ++j)
+                if (w->A1.a[r][j] != 0.0) out->jl_mask &= ~(1u << j);
+        out->jl_rows -= rows1 - keep;
+        return HPFC_OK;
+    }
+    for (j = 0; j < n; ++j) qdd[j] = qdd1[j];
+    st = level1_judged(c, b1, keep, rows1, &ns1, qdd, out);
+    if (st != HPFC_OK) return st;
+    out->rows1 = rows1;
+    w->A1.rows = rows1;
+    out->res[0] = residual(&w->A1, b1, qdd);
+    return levels23(c, in, &ns1, qdd, share, out);
+}
+
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
 {
     hpfc_work *w;
     hpfc_state *s;
     const hpfc_params *p;
-    hpfc_nullspace ns;
-    hpfc_pinv_tol tol;
-    double F[6], dF[6], dref[6], ddref[6], qdd[HPFC_MAX_DOF], r3[HPFC_MAX_DOF];
+    double F[6], dF[6], dref[6], ddref[6], qdd[HPFC_MAX_DOF];
     double b1[HPFC_MAT_MAX], share[3][HPFC_MAX_DOF];
     hpfc_contact_in ci;
     hpfc_status st;
-    int i, n, rows1, rows2;
+    int i, n, rows1;
 
     if (out == NULL) return HPFC_E_NULL;
     zero_output(out, HPFC_OK);
@@ -520,8 +714,6 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     w = &c->work;
     p = &c->params;
     n = c->chain.n;
-    tol.rtol = p->pinv_rtol;
-    tol.atol = p->pinv_atol;
     /* Until the commit only the contact machine and the integrals change, and a refusal
      * puts them back. */
     s = &c->state;
@@ -553,70 +745,18 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     }
 
     /* Lines 7-10 and 15-16: level 1. */
-    rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A, b1);
+    rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A1, b1);
     if (s->contact.mode == HPFC_MODE_CONTACT) tilt_feedforward(c, in, ddref, b1);
     out->rows1 = rows1;
     if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return refuse(c, out, HPFC_E_RANGE);
-    for (i = 0; i < n; ++i) qdd[i] = 0.0;
-    (void)hpfc_nullspace_init(&ns, n);
-    /* Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed and
-     * the step stops, so a partial level 1 is not worth computing. */
-    st = hpfc_level_add(&ns, &w->A, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0],
-                        HPFC_LEVEL_WHOLE);
-    if (st != HPFC_OK) return refuse(c, out, st);
-    out->res[0] = residual(&w->A, b1, qdd);
+    st = solve_stage(c, in, b1, rows1, dref, ddref, out, qdd, share);
     /* A rank loss, whose measurement was valid, still commits, so the next period's
      * differences are consistent. */
-    if (out->rank1 < rows1) {
+    if (st == HPFC_E_RANK_LOSS) {
         commit(s, in, F, dref);
         return finish(out, HPFC_E_RANK_LOSS);
     }
-
-    for (i = 0; i < n; ++i) {
-        share[0][i] = qdd[i];
-        share[1][i] = share[2][i] = 0.0;
-    }
-
-    /* Lines 11-12 and 17-18: level 2. */
-    rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
-    if (!(hpfc_finite_acc(hpfc_finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
-        return refuse(c, out, HPFC_E_RANGE);
-    if (rows2 > 0) {
-        st = hpfc_level_add(&ns, &w->A, w->b, &tol, qdd, &w->svd, &out->rank2,
-                            &out->factor[1], 0);
-        if (st != HPFC_OK) return refuse(c, out, st);
-        out->res[1] = residual(&w->A, w->b, qdd);
-        for (i = 0; i < n; ++i) share[1][i] = qdd[i] - share[0][i];
-    }
-
-    /* Lines 13-14 and 19: level 3, A_3 = I, so pinv(A_3 N_2) = N_2 (a projector). It acts
-     * where the arm has joints beyond the components the levels above ask for: always on
-     * a redundant arm (n > 6, the paper), and on a shorter one only when rows1 + rows2 < n
-     * (level 2 tracks fewer components). Otherwise whatever N_2 leaves is a direction the
-     * rank rule dropped from a near-singular level 2, which still moves the components
-     * level 2 tracks: a home pull there would drag them where level 2 no longer corrects
-     * (docs/method.md sec. 2.9). Either way res3 says what level 3 missed. The row counts
-     * are read back from where levels 1 and 2 left them (w->A holds level 2): held in
-     * registers across level 2 they cost the redundant arm's path instructions. */
-    if (n > 6 || out->rows1 + w->A.rows < n) {
-        double b3[HPFC_MAX_DOF], s2 = 0.0;
-        for (i = 0; i < n; ++i) {
-            b3[i] = level3_b(p, in, i);
-            r3[i] = b3[i] - qdd[i];
-        }
-        hpfc_nullspace_project(&ns, r3, r3);
-        for (i = 0; i < n; ++i) {
-            qdd[i] += r3[i];
-            share[2][i] = r3[i];
-            s2 += (qdd[i] - b3[i]) * (qdd[i] - b3[i]);
-        }
-        out->rank3 = n - ns.k;
-        out->res[2] = out->res3 = sqrt(s2);
-    } else {
-        /* Level 3 gets nothing: qdd_c is levels 1-2 alone (res[2] stays 0: the level is
-         * absent, as before). */
-        out->res3 = level3_missed(p, in, qdd, n);
-    }
+    if (st != HPFC_OK) return refuse(c, out, st);
 
     /* Velocity and acceleration limits: the lowest level gives way first. When level 1
      * alone does not fit, its constraints cannot be held: stop, as for a rank loss,

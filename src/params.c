@@ -64,6 +64,8 @@ void hpfc_params_default(hpfc_params *p)
     (void)hpfc_robot_home_by_name("sawyer", p->q0);
     p->pinv_rtol = 0.01;
     p->pinv_atol = 1e-6;
+    p->dls_eps = 0.1;
+    p->dls_lambda = 0.15;
     p->dt_min_ratio = 0.1;
     p->dt_max_ratio = 10.0;
     p->q_margin = 0.2;
@@ -184,6 +186,8 @@ hpfc_status hpfc_params_validate(const hpfc_params *p, int n, const char **bad_f
      * tasks carry in floating point (docs/method.md sec. 5): refuse it. */
     REQUIRE(fin(p->pinv_rtol) && p->pinv_rtol >= 1e-6 && p->pinv_rtol < 1.0, "pinv_rtol");
     REQUIRE(nonneg_fin(p->pinv_atol), "pinv_atol");
+    REQUIRE(nonneg_fin(p->dls_eps) && p->dls_eps <= 10.0, "dls_eps");
+    REQUIRE(nonneg_fin(p->dls_lambda) && p->dls_lambda <= 10.0, "dls_lambda");
     REQUIRE(pos_fin(p->dt_min_ratio) && p->dt_min_ratio <= 1.0, "dt_min_ratio");
     /* the bound hpfc_step checks again every period */
     REQUIRE(p->dt_max_ratio >= 1.0 && p->dt_max_ratio < HPFC_DT_RATIO_MAX, "dt_max_ratio");

@@ -354,8 +354,9 @@ int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
 /* hpfc_task_add and hpfc_level_add; values: always compute the singular values;
  * only_whole: a level that loses rank is left out (HPFC_LEVEL_WHOLE) */
 static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
-                             const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
-                             int *rank, int values, int only_whole, hpfc_level_factor *fac)
+                             const hpfc_pinv_tol *tol, const hpfc_level_damping *damp,
+                             double *qdd, hpfc_svd *svd_ws, int *rank, int values,
+                             int only_whole, hpfc_level_factor *fac)
 {
     double Ap[NL][NJ];              /* A zero-padded, when n < NJ */
     const double *ar[NL];           /* rows of A at width NJ */
@@ -365,7 +366,8 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     double loc[NJ + 1][NL];         /* dq and the new free directions, free coordinates */
     double beta[NL], r[NL], sv[NJ], qp[NJ], dq[NJ];
     const double *qv;
-    double fc, scale, unscale;
+    double fc, scale, unscale, lam2 = 0.0;
+    hpfc_pinv_tol sure;             /* the fast path's bound: above atol and damp->eps */
     int perm[NJ];
     int i, j, l, m, n, k, f, p, wide, sweeps, kept, nf, valid;
 
@@ -498,9 +500,12 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             for (l = 0; l < p; ++l) fac->K[i][l] = Kc[i][l];
     }
     valid = tol->rtol >= 0.0 && tol->rtol <= DBL_MAX && tol->atol >= 0.0 && tol->atol <= DBL_MAX;
+    if (damp != NULL && !(damp->lambda_max > 0.0)) damp = NULL;
+    sure = *tol;
+    if (damp != NULL && damp->eps > sure.atol) sure.atol = damp->eps;
     kept = 0;
     if (!values && valid && wide &&
-        full_rank_certain((const double(*)[KW])Kc, p, fc, unscale, tol)) {
+        full_rank_certain((const double(*)[KW])Kc, p, fc, unscale, &sure)) {
         kept = p; /* the usual case: no singular values needed */
     } else {
         /* the singular values of T (= those of M that can be non-zero) */
@@ -514,6 +519,10 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             if (thr < tol->atol) thr = tol->atol;
             while (kept < p && svd_ws->s[kept] > thr) ++kept;
         }
+        if (damp != NULL && kept > 0 && svd_ws->s[kept - 1] < damp->eps) {
+            const double q = svd_ws->s[kept - 1] / damp->eps;
+            lam2 = damp->lambda_max * damp->lambda_max * (1.0 - q * q) * scale * scale;
+        }
     }
     if (only_whole && kept < m) {
         if (rank) *rank = kept;
@@ -524,10 +533,10 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     if (kept == p && wide) {
         apply_g_all(loc, nf, (const double(*)[NL])X, beta, p, f);
     }
-    if (kept < p) {
-        /* Rank-deficient: again with the accumulator. pinv(T) t = sum over kept i of
-         * J_i (K_i . t) / s_i^2; the free directions are E J_i' for the other i and
-         * G e_q for q >= p (wide). */
+    if (kept < p || lam2 > 0.0) {
+        /* Rank-deficient or damped: again with the accumulator. pinv(T) t = sum over
+         * kept i of J_i (K_i . t) / (s_i^2 + lambda^2) (lambda = 0 undamped); the free
+         * directions are E J_i' for the other i and G e_q for q >= p (wide). */
         for (i = 0; i < p; ++i) {
             HPFC_UNROLL
             for (l = 0; l < KW; ++l) K[i][l] = Kc[i][l];
@@ -542,7 +551,8 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             const double *ki = K[perm[i]];
             double c = 0.0;
             for (l = 0; l < p; ++l) c += ki[l] * r[l];
-            c *= scale / (sv[perm[i]] * sv[perm[i]]);
+            const double s2 = sv[perm[i]] * sv[perm[i]];
+            c *= scale / (s2 + lam2);
             for (l = 0; l < p; ++l) loc[0][l] += ki[KW + l] * c;
         }
         for (j = 0; j < nf; ++j) {
@@ -590,12 +600,22 @@ hpfc_status hpfc_task_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b
 {
     if (rank) *rank = 0;
     if (M_ws == NULL) return HPFC_E_NULL;
-    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 1, 0, NULL);
+    return level_add(ns, A, b, tol, NULL, qdd, svd_ws, rank, 1, 0, NULL);
 }
 
 hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                            const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
                            int *rank, hpfc_level_factor *fac, unsigned flags)
 {
-    return level_add(ns, A, b, tol, qdd, svd_ws, rank, 0, (flags & HPFC_LEVEL_WHOLE) != 0, fac);
+    return level_add(ns, A, b, tol, NULL, qdd, svd_ws, rank, 0, (flags & HPFC_LEVEL_WHOLE) != 0,
+                     fac);
+}
+
+hpfc_status hpfc_level_add_damped(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
+                                  const hpfc_pinv_tol *tol, const hpfc_level_damping *damp,
+                                  double *qdd, hpfc_svd *svd_ws, int *rank,
+                                  hpfc_level_factor *fac, unsigned flags)
+{
+    return level_add(ns, A, b, tol, damp, qdd, svd_ws, rank, 0, (flags & HPFC_LEVEL_WHOLE) != 0,
+                     fac);
 }

@@ -31,6 +31,15 @@ typedef struct {
                                                  span range(N), zero beyond entry n */
 } hpfc_nullspace;
 
+/** Damped least squares for a level (docs/method.md sec. 2.8): when the smallest kept
+ *  singular value s_min of M = A N falls below eps, every kept direction's gain 1/s
+ *  becomes s / (s^2 + lambda^2), lambda^2 = lambda_max^2 (1 - (s_min / eps)^2).
+ *  lambda_max = 0 is the undamped level. */
+typedef struct {
+    double eps;         /**< s_min below which the damping starts (units of M) */
+    double lambda_max;  /**< damping at s_min = 0 */
+} hpfc_level_damping;
+
 /** N_0 = I for n joints. */
 hpfc_status hpfc_nullspace_init(hpfc_nullspace *ns, int n);
 
@@ -74,6 +83,13 @@ hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *
 /** M's singular values from a level's factor, descending, into s (zero beyond p):
  *  bit for bit what hpfc_task_add reports for the same level. Returns p (0 for no
  *  level), or -1 on a NULL or invalid factor or when the sweep bound is reached. */
+/** hpfc_level_add with damped least squares (damp may be NULL: none). A wide level that
+ *  a condition bound proves above damp->eps takes the undamped path unchanged. */
+hpfc_status hpfc_level_add_damped(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
+                                  const hpfc_pinv_tol *tol, const hpfc_level_damping *damp,
+                                  double *qdd, hpfc_svd *svd_ws, int *rank,
+                                  hpfc_level_factor *fac, unsigned flags);
+
 int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX]);
 
 #ifdef __cplusplus

@@ -64,7 +64,10 @@ typedef struct {
     int rank1;                     /**< rank kept by the pseudoinverse of A_1 */
     int rank2;                     /**< rank kept at level 2 (of A_2 N_1) */
     hpfc_level_factor factor[2];   /**< levels 1 and 2 as triangles: their singular values
-                                        (of A_1, of A_2 N_1) by hpfc_output_sv, off the
+                                        (of A_1, of A_2 N_1) by hpfc_output_sv (of A_1
+                                        without the joint-limit rows judged and kept, which
+                                        join it as a second stage: docs/method.md sec.
+                                        2.7), off the
                                         real-time path; p = 0 for a level not reached */
     int rank3;                     /**< joint directions level 3 acted in: the dimension
                                         of N_2's range (n - rank1 - rank2) when level 3
@@ -120,7 +123,10 @@ typedef struct {
                                         before this period: put back when the period is
                                         refused, so that an input whose products overflow
                                         leaves the controller exactly as it was */
-    hpfc_mat A;                    /**< task matrix of the current level */
+    hpfc_mat A1;                   /**< level 1's rows (force, lateral, joint limits) */
+    hpfc_mat Ajl;                  /**< level 1's joint-limit rows judged for release */
+    double bjl[HPFC_MAT_MAX];      /**< their right-hand side */
+    hpfc_mat A;                    /**< task matrix of level 2 */
     hpfc_svd svd;                  /**< the current level's singular values, when computed */
     double b[HPFC_MAT_MAX];        /**< level 2's right-hand side */
     double bias[6];                /**< dJ/dt qd in the base frame (bias_accel) */

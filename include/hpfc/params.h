@@ -102,6 +102,10 @@ typedef struct {
     /* pseudoinverse truncation, every level */
     double pinv_rtol;       /**< relative cut-off (0.01, the authors' rcond) */
     double pinv_atol;       /**< absolute floor on kept singular values */
+    /* damped least squares at level 2 (docs/method.md sec. 2.8) */
+    double dls_eps;         /**< level 2's smallest singular value below which it is
+                                 damped, m/rad (0.1) */
+    double dls_lambda;      /**< the damping at a singular level 2 (0.15); 0: none */
     /* sanity bounds on inputs (checked every step) */
     double dt_min_ratio;    /**< dt must be >= this * Ts */
     double dt_max_ratio;    /**< dt must be <= this * Ts */

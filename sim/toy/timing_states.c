@@ -512,6 +512,36 @@ int timing_classes(const hpfc_input *run, int nrun, timing_class *cls, int max, 
         }
     }
 
+    /* Joints that the others cannot replace on their limits (docs/joint-limits.md): the
+     * elbow (joint 4) and the wrist (joint 6) with limits 0.05 rad past their soft zones
+     * around home, states up to 0.09 rad from home moving at up to 0.05 rad/s, so that
+     * most steps have one or both in their zones, at rest (rows judged for release:
+     * two solves) or braking (rows kept). */
+    if (WANT("jl_zone")) {
+        rs = seed_of("jl_zone");
+        c = new_class(cls, &n, max, "jl_zone",
+                      "Sawyer near home, joints 4 and 6 in their limit zones: rows held and "
+                      "released", SYNTH_COUNT);
+        if (c == NULL) goto fail;
+        /* some states are beyond what level 1 can hold with both joints held (rank loss,
+         * HPFC_E_LIMIT): they are timed as they come */
+        c->expect = TIMING_EXPECT_MIXED;
+        c->tight = 1;
+        for (j = 0; j < sawyer.n; ++j) {
+            c->lower[j] = sawyer.joint[j].lower;
+            c->upper[j] = sawyer.joint[j].upper;
+        }
+        for (j = 3; j <= 5; j += 2) {
+            c->lower[j] = p.q0[j] - p.jl_margin - 0.05;
+            c->upper[j] = p.q0[j] + p.jl_margin + 0.05;
+        }
+        for (i = 0; i < SYNTH_COUNT; ++i) {
+            double q[HPFC_MAX_DOF];
+            for (j = 0; j < sawyer.n; ++j) q[j] = p.q0[j] + rnd_range(&rs, -0.09, 0.09);
+            contact_input(&rs, &sawyer, &p, q, 3.0, lat_angle(i), &c->in[i]);
+        }
+    }
+
     /* Non-finite input: NaN in one joint position or one wrench component. */
     if (WANT("nonfinite")) {
         c = new_class(cls, &n, max, "nonfinite",
@@ -549,10 +579,22 @@ int timing_find(const timing_class *cls, int n, const char *name)
     return -1;
 }
 
+hpfc_status timing_chain(const timing_class *c, hpfc_chain *ch)
+{
+    int j;
+    const hpfc_status st = c->panda ? hpfc_robot_panda(ch) : hpfc_robot_sawyer(ch);
+    if (st != HPFC_OK || !c->tight) return st;
+    for (j = 0; j < ch->n; ++j) {
+        ch->joint[j].lower = c->lower[j];
+        ch->joint[j].upper = c->upper[j];
+    }
+    return hpfc_chain_init(ch);
+}
+
 hpfc_status timing_ctrl_init(const timing_class *c, hpfc_ctrl *ctrl)
 {
     hpfc_chain ch;
-    hpfc_status st = c->panda ? hpfc_robot_panda(&ch) : hpfc_robot_sawyer(&ch);
+    const hpfc_status st = timing_chain(c, &ch);
     if (st != HPFC_OK) return st;
     return hpfc_init(ctrl, &ch, &c->p, NULL);
 }

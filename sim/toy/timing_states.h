@@ -23,6 +23,8 @@ typedef struct {
     hpfc_input *in;            /**< count inputs (malloc'd, host tool memory) */
     int expect;                /**< hpfc_status of every step, or TIMING_EXPECT_MIXED */
     int typical;               /**< 1 for the recorded in-contact run: the ratio base */
+    int tight;                 /**< 1: the chain gets the joint limits below */
+    double lower[HPFC_MAX_DOF], upper[HPFC_MAX_DOF];
 } timing_class;
 
 /** Runs the E1-like closed loop (Sawyer, toy plant, circle, wall, Nano25-class sensor
@@ -43,6 +45,9 @@ void timing_classes_free(timing_class *cls, int n);
 
 /** Index of the class called name, or -1. */
 int timing_find(const timing_class *cls, int n, const char *name);
+
+/** The arm of class c: its robot, with the class's joint limits when it has its own. */
+hpfc_status timing_chain(const timing_class *c, hpfc_chain *ch);
 
 /** A fresh controller for class c (its robot and parameters). */
 hpfc_status timing_ctrl_init(const timing_class *c, hpfc_ctrl *ctrl);

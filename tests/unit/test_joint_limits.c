@@ -1,7 +1,8 @@
 /* Joint limits (joint_limits.h): the one-sided sliding-mode rows (which joints, which
  * sign, the commutation value, the row budget), the command scaling against an exact
  * feasibility check with the priority order (level 1 untouched, level 2 scaled against
- * level 1 alone, level 3 against what is left, each factor as large as fits), and the rows inside hpfc_step. */
+ * level 1 alone, level 3 against what is left, each factor as large as fits), and the rows
+ * inside hpfc_step, held or released. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -12,6 +13,7 @@
 #include <string.h>
 
 #include "hpfc/hpfc.h"
+#include "commutation.h"  /* private: src/commutation.h, the rows' s(phi) */
 #include "limits_stage.h" /* private: src/limits_stage.h */
 #include "rng.h"
 
@@ -287,6 +289,96 @@ static void test_step_row(void **st)
     assert_true((o.limit_flags & HPFC_LIM_LEVEL1) == 0);
 }
 
+/* The release of a joint-limit row (controller.c, jl_release_stage), over random states
+ * with one to three joints in their zones: every joint whose phi >= 0 either keeps its
+ * row, and its acceleration is the row's exactly, or is released, and the command moves
+ * it off its limit at least as fast as the row would (K_jl side qdd <= -u_jl s(phi)).
+ * Both happen, and a joint at rest on its limit under a pull away from it is released
+ * (the row alone would hold it there forever). The scaling is off (vel_ratio 0), so the
+ * command is the levels' sum that the release judged. */
+static void test_step_release(void **st)
+{
+    hpfc_chain ch;
+    hpfc_params p;
+    static hpfc_ctrl c;
+    rng_state r;
+    int trial, kept = 0, released = 0, i, j;
+    (void)st;
+    rng_seed(&r, 41);
+    for (trial = 0; trial < 6000; ++trial) {
+        hpfc_input in;
+        hpfc_output o;
+        double phi[7], side[7];
+        const int zones = rng_int(&r, 1, 3);
+        assert_int_equal(hpfc_robot_sawyer(&ch), HPFC_OK);
+        hpfc_params_default(&p);
+        p.vel_ratio = 0.0;
+        p.K_3p = rng_range(&r, 0.5, 20.0); /* a home pull of any strength, either way */
+        memset(&in, 0, sizeof in);
+        memcpy(in.q, p.q0, sizeof in.q);
+        for (j = 0; j < 7; ++j) {
+            in.q[j] += rng_range(&r, -0.3, 0.3);
+            in.qd[j] = rng_range(&r, -0.2, 0.2);
+        }
+        /* the zones: the chain's limit put just beyond (or on) the joint's soft zone */
+        for (i = 0; i < zones; ++i) {
+            const int jz = rng_int(&r, 0, 6);
+            const double into = rng_range(&r, -0.02, 0.05);
+            if (rng_int(&r, 0, 1)) ch.joint[jz].upper = in.q[jz] + p.jl_margin - into;
+            else ch.joint[jz].lower = in.q[jz] - p.jl_margin + into;
+            if (rng_int(&r, 0, 3) == 0) in.qd[jz] = 0.0; /* at rest */
+        }
+        if (hpfc_init(&c, &ch, &p, NULL) != HPFC_OK) continue; /* q0 outside: not a case */
+        in.wrench[2] = 15.0;
+        assert_int_equal(hpfc_kin_fk(&ch, in.q, &in.ref.pose), HPFC_OK);
+        for (j = 0; j < 3; ++j) in.ref.pose.p[j] += rng_range(&r, -0.01, 0.01);
+        in.dt = p.Ts;
+        if (hpfc_step(&c, &in, &o) != HPFC_OK) continue;
+        for (j = 0; j < 7; ++j) {
+            const double up = in.q[j] - (ch.joint[j].upper - p.jl_margin) + p.K_jl * in.qd[j];
+            const double lo = (ch.joint[j].lower + p.jl_margin) - in.q[j] - p.K_jl * in.qd[j];
+            phi[j] = up >= lo ? up : lo;
+            side[j] = up >= lo ? 1.0 : -1.0;
+        }
+        for (j = 0; j < 7; ++j) {
+            double b, a;
+            if (phi[j] < 0.0) continue;
+            b = -p.u_jl * hpfc_s_in(p.in_mode, phi[j], p.K_sj);
+            a = side[j] * p.K_jl * o.qdd_c[j];
+            if (o.jl_mask & (1u << j)) {
+                kept++;
+                assert_true(fabs(a - b) <= 1e-9 * (1.0 + fabs(b)));
+            } else {
+                released++;
+                assert_true(a <= b + 1e-12);
+            }
+        }
+    }
+    print_message("joints in their zones: %d kept their rows, %d released\n", kept, released);
+    assert_true(kept > 500 && released > 40);
+
+    /* at rest on its soft limit, pulled away by the home pull: released */
+    {
+        hpfc_input in;
+        hpfc_output o;
+        assert_int_equal(hpfc_robot_sawyer(&ch), HPFC_OK);
+        hpfc_params_default(&p);
+        memset(&in, 0, sizeof in);
+        memcpy(in.q, p.q0, sizeof in.q);
+        in.q[6] = p.q0[6] + 0.3;                        /* home is 0.3 rad below */
+        ch.joint[6].upper = in.q[6] + p.jl_margin;      /* on its soft upper limit */
+        assert_int_equal(hpfc_init(&c, &ch, &p, NULL), HPFC_OK);
+        in.wrench[2] = 15.0;
+        assert_int_equal(hpfc_kin_fk(&ch, in.q, &in.ref.pose), HPFC_OK);
+        in.dt = p.Ts;
+        assert_int_equal(hpfc_step(&c, &in, &o), HPFC_OK);
+        assert_int_equal(o.jl_rows, 0);
+        assert_int_equal(o.jl_mask, 0u);
+        assert_int_equal(o.rows1, 3);
+        assert_true(o.qdd_c[6] < 0.0); /* off the limit */
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -296,6 +388,7 @@ int main(void)
         cmocka_unit_test(test_scaling_off_and_overspeed),
         cmocka_unit_test(test_tcp_speed),
         cmocka_unit_test(test_step_row),
+        cmocka_unit_test(test_step_release),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

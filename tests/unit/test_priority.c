@@ -15,6 +15,11 @@
 #include "priority.h" /* private: the recursion, src/priority.h */
 #include "rng.h"
 
+/* LAPACK, the oracle of the damped level (linked into this test only) */
+extern void dgesvd_(const char *jobu, const char *jobvt, const int *m, const int *n,
+                    double *a, const int *lda, double *s, double *u, const int *ldu,
+                    double *vt, const int *ldvt, double *work, const int *lwork, int *info);
+
 static void random_task(rng_state *r, int m, int n, int rank, hpfc_mat *A, double *b)
 {
     hpfc_mat L, R;
@@ -293,6 +298,142 @@ static void test_level_add_matches_task_add(void **st)
     }
 }
 
+/* The damped level (hpfc_level_add_damped) against LAPACK: with M = A N_1 = U S V' (dgesvd
+ * of the explicit product), lambda^2 = lambda_max^2 (1 - (s_min / eps)^2) below eps, the
+ * step is sum over kept i of v_i s_i / (s_i^2 + lambda^2) (u_i . r). Above eps, or with
+ * lambda_max = 0, it is hpfc_level_add to the last bit; the null space it leaves is
+ * always the undamped one; and the step is continuous where the damping starts. */
+static void test_damped_level(void **st)
+{
+    rng_state r;
+    const hpfc_pinv_tol tol = {0.01, 1e-6};
+    double worst_raw = 0.0, jump = 0.0;
+    int trial, damped = 0, undamped = 0;
+    (void)st;
+    rng_seed(&r, 23);
+    for (trial = 0; trial < 4000; ++trial) {
+        const int n = rng_int(&r, 3, HPFC_MAX_DOF);
+        const int m1 = rng_int(&r, 1, n - 1), m2 = rng_int(&r, 1, n - m1);
+        hpfc_nullspace n0, na, nb;
+        hpfc_mat A1, A2, N1, M;
+        hpfc_svd sa, sb;
+        hpfc_level_damping dmp;
+        double b1[HPFC_MAT_MAX], b2[HPFC_MAT_MAX], q1[HPFC_MAX_DOF] = {0};
+        double qa[HPFC_MAX_DOF], qb[HPFC_MAX_DOF], res[HPFC_MAT_MAX], g;
+        int ka, kb, i, j, l;
+        random_task(&r, m1, n, m1, &A1, b1);
+        random_task(&r, m2, n, m2, &A2, b2);
+        /* level 2 scaled so that its smallest singular value spans the damped zone */
+        g = pow(10.0, rng_range(&r, -2.5, 0.5));
+        for (i = 0; i < m2; ++i)
+            for (j = 0; j < n; ++j) A2.a[i][j] *= g;
+        assert_int_equal(hpfc_nullspace_init(&n0, n), HPFC_OK);
+        assert_int_equal(hpfc_level_add(&n0, &A1, b1, &tol, q1, &sa, &ka, NULL, 0), HPFC_OK);
+        if (ka < m1) continue;
+        dmp.eps = rng_range(&r, 0.05, 0.5);
+        dmp.lambda_max = rng_range(&r, 0.01, 0.3);
+        na = nb = n0;
+        memcpy(qa, q1, sizeof qa);
+        memcpy(qb, q1, sizeof qb);
+        assert_int_equal(hpfc_level_add(&na, &A2, b2, &tol, qa, &sa, &ka, NULL, 0), HPFC_OK);
+        assert_int_equal(hpfc_level_add_damped(&nb, &A2, b2, &tol, &dmp, qb, &sb, &kb, NULL, 0),
+                         HPFC_OK);
+        assert_int_equal(ka, kb);
+        /* the same null space, to the last bit */
+        assert_int_equal(na.k, nb.k);
+        for (i = 0; i < n - na.k; ++i)
+            for (j = 0; j < HPFC_MAX_DOF; ++j) assert_true(na.Z[i][j] == nb.Z[i][j]);
+        /* the oracle */
+        assert_int_equal(hpfc_nullspace_matrix(&n0, &N1), HPFC_OK);
+        assert_int_equal(hpfc_mat_mul(&A2, &N1, &M), HPFC_OK);
+        assert_int_equal(hpfc_mat_vec(&A2, q1, res), HPFC_OK);
+        for (i = 0; i < m2; ++i) res[i] = b2[i] - res[i];
+        {
+            double a[HPFC_MAT_MAX * HPFC_MAX_DOF], s[HPFC_MAT_MAX], u[HPFC_MAT_MAX * HPFC_MAT_MAX];
+            double vt[HPFC_MAX_DOF * HPFC_MAX_DOF], work[256], lam2 = 0.0, d;
+            double dq[HPFC_MAX_DOF] = {0};
+            const int lwork = 256;
+            int info, mm = m2, nn = n, kept = 0;
+            for (j = 0; j < n; ++j)
+                for (i = 0; i < m2; ++i) a[i + j * m2] = M.a[i][j]; /* column-major */
+            dgesvd_("A", "A", &mm, &nn, a, &mm, s, u, &mm, vt, &nn, work, &lwork, &info);
+            assert_int_equal(info, 0);
+            while (kept < m2 && s[kept] > fmax(tol.rtol * s[0], tol.atol)) ++kept;
+            if (kept != ka) continue; /* a cut-off decided by round-off: not this test's */
+            /* the damping comes from the recursion's own singular values, which agree
+             * with LAPACK's to round-off */
+            if (kept > 0 && s[kept - 1] < dmp.eps) {
+                const double q = s[kept - 1] / dmp.eps;
+                lam2 = dmp.lambda_max * dmp.lambda_max * (1.0 - q * q);
+            }
+            for (l = 0; l < kept; ++l) {
+                double c = 0.0;
+                for (i = 0; i < m2; ++i) c += u[i + l * m2] * res[i];
+                c *= s[l] / (s[l] * s[l] + lam2);
+                for (j = 0; j < n; ++j) dq[j] += vt[l + j * n] * c;
+            }
+            d = 0.0;
+            for (j = 0; j < n; ++j) d = fmax(d, fabs(q1[j] + dq[j] - qb[j]) / (1.0 + fabs(qb[j])));
+            if (lam2 > 0.0) {
+                damped++;
+                worst_raw = fmax(worst_raw, d);
+            } else {
+                undamped++;
+                for (j = 0; j < n; ++j) assert_true(qa[j] == qb[j]);
+            }
+        }
+        /* continuity where the damping starts: eps just above and just below s_min */
+        if (sb.k > 0 && kb > 0) {
+            hpfc_level_damping lo = dmp, hi = dmp;
+            hpfc_nullspace nl = n0, nh = n0;
+            double ql[HPFC_MAX_DOF], qh[HPFC_MAX_DOF], sm = sb.s[kb - 1];
+            int kl, kh;
+            lo.eps = sm * (1.0 - 1e-12);
+            hi.eps = sm * (1.0 + 1e-12);
+            memcpy(ql, q1, sizeof ql);
+            memcpy(qh, q1, sizeof qh);
+            assert_int_equal(hpfc_level_add_damped(&nl, &A2, b2, &tol, &lo, ql, &sb, &kl, NULL, 0),
+                             HPFC_OK);
+            assert_int_equal(hpfc_level_add_damped(&nh, &A2, b2, &tol, &hi, qh, &sb, &kh, NULL, 0),
+                             HPFC_OK);
+            /* lambda^2 there is lambda_max^2 2e-12, which moves a gain by that over s^2:
+             * the step changes by at most that fraction of its norm */
+            {
+                double dd = 0.0, nq = 0.0;
+                for (j = 0; j < n; ++j) {
+                    dd += (ql[j] - qh[j]) * (ql[j] - qh[j]);
+                    nq += (ql[j] - q1[j]) * (ql[j] - q1[j]);
+                }
+                jump = fmax(jump, sqrt(dd) / (2e-12 * dmp.lambda_max * dmp.lambda_max /
+                                              (sm * sm) * sqrt(nq) + 1e-13 * (1.0 + sqrt(nq))));
+            }
+        }
+    }
+    print_message("damped levels: %d damped, %d undamped; worst difference from "
+                  "LAPACK %.2e; worst jump at the damping's start %.2f of its first-order bound\n", damped, undamped,
+                  worst_raw, jump);
+    assert_true(damped > 500 && undamped > 500);
+    assert_true(worst_raw < 1e-11);
+    assert_true(jump < 2.0);
+    {
+        /* NULL or lambda_max = 0: hpfc_level_add exactly */
+        hpfc_nullspace a, b;
+        hpfc_mat A;
+        double bb[HPFC_MAT_MAX], qa[HPFC_MAX_DOF] = {0}, qb[HPFC_MAX_DOF] = {0};
+        const hpfc_level_damping off = {1e3, 0.0};
+        hpfc_svd svd_scratch;
+        int ka, kb;
+        random_task(&r, 3, 7, 3, &A, bb);
+        assert_int_equal(hpfc_nullspace_init(&a, 7), HPFC_OK);
+        b = a;
+        assert_int_equal(hpfc_level_add(&a, &A, bb, &tol, qa, &svd_scratch, &ka, NULL, 0), HPFC_OK);
+        assert_int_equal(hpfc_level_add_damped(&b, &A, bb, &tol, &off, qb, &svd_scratch, &kb, NULL, 0),
+                         HPFC_OK);
+        assert_int_equal(ka, kb);
+        assert_true(memcmp(qa, qb, sizeof qa) == 0);
+    }
+}
+
 static void test_projection_and_errors(void **st)
 {
     hpfc_nullspace ns;
@@ -335,6 +476,7 @@ int main(void)
         cmocka_unit_test(test_more_rows_than_freedom),
         cmocka_unit_test(test_reported_singular_values),
         cmocka_unit_test(test_level_add_matches_task_add),
+        cmocka_unit_test(test_damped_level),
         cmocka_unit_test(test_projection_and_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

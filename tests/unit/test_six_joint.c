@@ -1013,6 +1013,14 @@ static void test_fuller_level1(void **st)
             memcpy(qb, home, sizeof qb);
             qb[5] = c.joint[5].upper - p.jl_margin + 0.8;
             contact_inputs(&r, &c, qb, 0.1, 1, &in1, &in2);
+            /* every joint moving into its nearer limit, so that no row is judged for
+             * release (docs/method.md sec. 2.7): the square level is the one solved */
+            for (i = 0; i < c.n; ++i) {
+                const double up = in1.q[i] - (c.joint[i].upper - p.jl_margin);
+                const double lo = (c.joint[i].lower + p.jl_margin) - in1.q[i];
+                in1.qd[i] = (up >= lo ? 1.0 : -1.0) * rng_range(&r, 0.1, 0.2);
+            }
+            set_motion(&r, &c, &in1, &in2);
             (void)hpfc_step(&ctl, &in1, &o1);
             s2 = hpfc_step(&ctl, &in2, &o2);
             if (!o2.in_active) continue;

@@ -126,6 +126,22 @@ static int popcount6(unsigned m)
     return c;
 }
 
+/* 1 when a joint in its limit zone (phi >= 0, joint_limits.c) has no row in the step's
+ * output: its row was released (hpfc_step, solve_stage). */
+static int released_rows(const hpfc_chain *ch, const hpfc_params *p, const hpfc_input *in,
+                         const hpfc_output *o)
+{
+    int j;
+    for (j = 0; j < ch->n; ++j) {
+        const double up = in->q[j] - (ch->joint[j].upper - p->jl_margin) + p->K_jl * in->qd[j];
+        const double lo = (ch->joint[j].lower + p->jl_margin) - in->q[j] - p->K_jl * in->qd[j];
+        if ((up >= 0.0 || lo >= 0.0) && !(o->jl_mask & (1u << j)) &&
+            !(o->limit_flags & HPFC_LIM_ROWS_FULL))
+            return 1;
+    }
+    return 0;
+}
+
 /* One pass of the class through a fresh controller: the statuses, the level-1 rows,
  * the ranks, the inequality's switching; fails when the class is not what it says. */
 static int verify_class(const timing_class *c, int quiet)
@@ -134,12 +150,14 @@ static int verify_class(const timing_class *c, int quiet)
     hpfc_output o;
     int st_count[HPFC_STATUS_COUNT] = {0};
     int rows4 = 0, toggles = 0, prev_act = -1, r1min = 99, r1max = -1, r2min = 99, r2max = -1;
-    int r3min = 99, r3max = -1, i, ok = 1, nok = 0, rank2_short = 0;
+    int r3min = 99, r3max = -1, i, ok = 1, nok = 0, rank2_short = 0, jl_held = 0;
+    int jl_released = 0;
+    hpfc_chain ch;
     const int rows2 = popcount6(c->p.track_mask);
     double ratio_min = 1e300, sv1[HPFC_MAT_MAX];
     char why[160] = "";
 
-    if (timing_ctrl_init(c, &ctrl) != HPFC_OK) {
+    if (timing_ctrl_init(c, &ctrl) != HPFC_OK || timing_chain(c, &ch) != HPFC_OK) {
         fprintf(stderr, "wcet: %s: controller init failed\n", c->name);
         return 0;
     }
@@ -161,6 +179,8 @@ static int verify_class(const timing_class *c, int quiet)
         if (o.rank3 < r3min) r3min = o.rank3;
         if (o.rank3 > r3max) r3max = o.rank3;
         if (o.rank2 < rows2) rank2_short++;
+        if (o.jl_rows > 0) jl_held++;
+        if (released_rows(&ch, &c->p, &c->in[i], &o)) jl_released++;
         if (hpfc_output_sv(&o, 1, sv1) > 0 && sv1[0] > 0.0 &&
             sv1[o.rows1 - 1] / sv1[0] < ratio_min)
             ratio_min = sv1[o.rows1 - 1] / sv1[0];
@@ -178,6 +198,10 @@ static int verify_class(const timing_class *c, int quiet)
     } else if (strcmp(c->name, "sing_l2") == 0 && rank2_short != nok) {
         ok = 0;
         snprintf(why, sizeof why, "level 2 kept full rank on %d steps", nok - rank2_short);
+    } else if (strcmp(c->name, "jl_zone") == 0 && !(jl_held > nok / 4 && jl_released > nok / 8)) {
+        ok = 0;
+        snprintf(why, sizeof why, "joint-limit rows held on %d and released on %d of %d steps",
+                 jl_held, jl_released, nok);
     } else if (strcmp(c->name, "near_sing") == 0 && (r1min != 3 || !(ratio_min > 0.01))) {
         ok = 0;
         snprintf(why, sizeof why, "level 1 rank %d, min s3/s1 %.4g", r1min, ratio_min);
@@ -189,8 +213,10 @@ static int verify_class(const timing_class *c, int quiet)
             if (st_count[s]) printf(" %s %d", s == HPFC_OK ? "ok" : hpfc_status_str((hpfc_status)s), st_count[s]);
         if (nok > 0)
             printf("; 4-row level 1 %d, ineq switches %d, rank1 %d-%d, rank2 %d-%d of %d, "
-                   "rank3 %d-%d, min s_last/s_1(A_1) %.3g",
-                   rows4, toggles, r1min, r1max, r2min, r2max, rows2, r3min, r3max, ratio_min);
+                   "rank3 %d-%d, min s_last/s_1(A_1) %.3g, joint-limit rows on %d, released "
+                   "on %d",
+                   rows4, toggles, r1min, r1max, r2min, r2max, rows2, r3min, r3max, ratio_min,
+                   jl_held, jl_released);
         printf("%s%s\n", ok ? "" : "  FAILED: ", why);
     }
     return ok;
