@@ -48,7 +48,7 @@ void hpfc_rt_log_header(FILE *f, int n)
     (void)fprintf(f, ",Fx,Fy,Fz,Ta,Tb,Tc");
     for (i = 0; i < n; ++i) (void)fprintf(f, ",qdd%d", i);
     for (i = 0; i < n; ++i) (void)fprintf(f, ",v%d", i);
-    (void)fprintf(f, ",status,reason,guard_flags\n");
+    (void)fprintf(f, ",status,reason,guard_flags,mode,sup_index,sup_scale,sup_events\n");
 }
 
 static int write_row(FILE *f, const hpfc_rt_log_row *w)
@@ -59,7 +59,8 @@ static int write_row(FILE *f, const hpfc_rt_log_row *w)
     for (i = 0; i < 6; ++i) bad |= fprintf(f, ",%.6g", w->wrench[i]) < 0;
     for (i = 0; i < w->n; ++i) bad |= fprintf(f, ",%.6g", w->qdd[i]) < 0;
     for (i = 0; i < w->n; ++i) bad |= fprintf(f, ",%.9g", w->v[i]) < 0;
-    bad |= fprintf(f, ",%d,%d,%u\n", w->status, w->reason, w->guard_flags) < 0;
+    bad |= fprintf(f, ",%d,%d,%u,%d,%.6g,%.6g,%u\n", w->status, w->reason, w->guard_flags,
+                   w->mode, w->sup_index, w->sup_scale, w->sup_events) < 0;
     return bad ? -1 : 0;
 }
 

@@ -25,6 +25,10 @@ typedef struct {
     int status;                    /**< hpfc_step's status, -1 when it did not run */
     int reason;                    /**< hpfc_rt_reason so far */
     unsigned guard_flags;
+    int mode;                      /**< the contact mode (hpfc_mode), -1 when it did not run */
+    double sup_index;              /**< the contact supervisor's chattering index, N */
+    double sup_scale;              /**< its scale of u_plus (1 without a supervisor) */
+    unsigned sup_events;           /**< its decisions this period (HPFC_SUP_EV_*) */
 } hpfc_rt_log_row;
 
 /** Caller-owned (about 156 KB: keep it static). Producer: the loop's cycle; consumer: one

@@ -405,6 +405,10 @@ static void log_push(hpfc_rt_loop *L, const rt_cycle *k)
     w.status = k->ran ? (int)k->out.status : -1;
     w.reason = (int)L->stats.reason;
     w.guard_flags = k->g.flags;
+    w.mode = k->ran ? (int)k->out.mode : -1;
+    w.sup_index = L->sup ? L->sup->index : 0.0;
+    w.sup_scale = L->sup ? L->sup->scale : 1.0;
+    w.sup_events = L->sup ? L->sup->events : 0u;
     if (hpfc_rt_log_push(L->log, &w)) L->stats.log_dropped++;
 }
 

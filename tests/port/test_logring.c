@@ -31,6 +31,10 @@ static void row_of(int k, hpfc_rt_log_row *w)
     w->status = k % 3;
     w->reason = 0;
     w->guard_flags = (unsigned)k & 7u;
+    w->mode = 2;
+    w->sup_index = 0.79;
+    w->sup_scale = 0.5;
+    w->sup_events = 1u;
 }
 
 static void test_order_full_wrap(void **st)
@@ -87,9 +91,9 @@ static void test_drain_csv(void **st)
     buf[len] = 0;
     fclose(f);
     assert_non_null(strstr(buf, "t,q0,q1,q2,q3,q4,q5,q6,qd0,qd1,qd2,qd3,qd4,qd5,qd6,Fx,Fy,Fz,Ta,Tb,Tc,qdd0,"));
-    assert_non_null(strstr(buf, ",v6,status,reason,guard_flags\n0.040000,2,2.1,"));
+    assert_non_null(strstr(buf, ",v6,status,reason,guard_flags,mode,sup_index,sup_scale,sup_events\n0.040000,2,2.1,"));
     assert_non_null(strstr(buf, ",2.6,1,1,1,1,1,1,1,0,0,15,")); /* q6, then qd, then the wrench */
-    assert_non_null(strstr(buf, ",-2,-2,2,0,2\n"));
+    assert_non_null(strstr(buf, ",-2,-2,2,0,2,2,0.79,0.5,1\n")); /* ..., the supervisor */
     /* a file that cannot be written is counted, the ring still empties */
     f = fopen("/dev/full", "w");
     if (f) {

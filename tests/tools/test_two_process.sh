@@ -82,7 +82,7 @@ run_pair nominal "" "--log $tmp/nominal.csv"
 [ "$(cat "$tmp/nominal.rc")" = 0 ] && ok "nominal: completed" || no "nominal: exit $(cat "$tmp/nominal.rc"): $(cat "$tmp/nominal.err")"
 # the log leaves the loop's thread through the ring: a header and a row per cycle
 rows=$(($(wc -l < "$tmp/nominal.csv") - 1)); cyc=$(field "$tmp/nominal.json" cycles)
-head -1 "$tmp/nominal.csv" | grep -q '^t,q0,q1,.*,status,reason,guard_flags$' && [ "$rows" = "$cyc" ] \
+head -1 "$tmp/nominal.csv" | grep -q '^t,q0,q1,.*,status,reason,guard_flags,mode,sup_index,sup_scale,sup_events$' && [ "$rows" = "$cyc" ] \
   && [ "$(field "$tmp/nominal.json" log_dropped)" = 0 ] \
   && ok "nominal: --log has the header and $rows rows, one per cycle, none dropped" \
   || no "nominal: --log: $rows rows for $cyc cycles, dropped $(field "$tmp/nominal.json" log_dropped)"
