@@ -31,7 +31,7 @@ typedef struct {
     unsigned sup_events;           /**< its decisions this period (HPFC_SUP_EV_*) */
 } hpfc_rt_log_row;
 
-/** Caller-owned (about 156 KB: keep it static). Producer: the loop's cycle; consumer: one
+/** Caller-owned (about 168 KB: keep it static). Producer: the loop's cycle; consumer: one
  *  other thread calling hpfc_rt_log_drain or hpfc_rt_log_pop. */
 typedef struct {
     hpfc_rt_log_row row[HPFC_RT_LOG_ROWS];
