@@ -517,7 +517,7 @@ struct PadSolver {
 };
 
 // The release of the joint-limit rows (hpfc's solve_stage): the rows of joints at rest in
-// their zones (A_r qd <= K_jl K_sj) are left out and the levels solved; if that command
+// their zones (A_r qd <= K_jl K_sj: slower than K_sj per second towards the limit) are left out and the levels solved; if that command
 // moves each of those joints off its limit at least as fast as its row asks, the rows
 // are released, else they are solved as a second stage of level 1.
 template <class Solver>

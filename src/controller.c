@@ -611,8 +611,9 @@ static double row_dot(const hpfc_mat *A1, int r, const double *x, int n)
     return a;
 }
 
-/* The joint-limit rows of joints at rest in their zones (moving towards the limit
- * slower than K_sj / K_jl) to the end of level 1; returns where they start. */
+/* The joint-limit rows of joints at rest in their zones to the end of level 1; returns
+ * where they start. A row is K_jl side e_i', so A_r qd <= rest = K_jl K_sj is a joint
+ * moving towards its limit slower than K_sj per second (0.02 rad/s). */
 static int jl_candidates(hpfc_mat *A1, double *b1, int base, int rows1, const double *qd,
                          double rest, int n)
 {

@@ -551,8 +551,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             const double *ki = K[perm[i]];
             double c = 0.0;
             for (l = 0; l < p; ++l) c += ki[l] * r[l];
-            const double s2 = sv[perm[i]] * sv[perm[i]];
-            c *= scale / (s2 + lam2);
+            c *= scale / (sv[perm[i]] * sv[perm[i]] + lam2);
             for (l = 0; l < p; ++l) loc[0][l] += ki[KW + l] * c;
         }
         for (j = 0; j < nf; ++j) {
@@ -607,8 +606,7 @@ hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *
                            const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
                            int *rank, hpfc_level_factor *fac, unsigned flags)
 {
-    return level_add(ns, A, b, tol, NULL, qdd, svd_ws, rank, 0, (flags & HPFC_LEVEL_WHOLE) != 0,
-                     fac);
+    return hpfc_level_add_damped(ns, A, b, tol, NULL, qdd, svd_ws, rank, fac, flags);
 }
 
 hpfc_status hpfc_level_add_damped(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,

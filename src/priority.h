@@ -80,16 +80,17 @@ hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *
                            const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
                            int *rank, hpfc_level_factor *fac, unsigned flags);
 
-/** M's singular values from a level's factor, descending, into s (zero beyond p):
- *  bit for bit what hpfc_task_add reports for the same level. Returns p (0 for no
- *  level), or -1 on a NULL or invalid factor or when the sweep bound is reached. */
-/** hpfc_level_add with damped least squares (damp may be NULL: none). A wide level that
- *  a condition bound proves above damp->eps takes the undamped path unchanged. */
+/** hpfc_level_add with damped least squares (damp may be NULL: none, which is
+ *  hpfc_level_add). A wide level that a condition bound proves above damp->eps takes the
+ *  undamped path unchanged. */
 hpfc_status hpfc_level_add_damped(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                                   const hpfc_pinv_tol *tol, const hpfc_level_damping *damp,
                                   double *qdd, hpfc_svd *svd_ws, int *rank,
                                   hpfc_level_factor *fac, unsigned flags);
 
+/** M's singular values from a level's factor, descending, into s (zero beyond p):
+ *  bit for bit what hpfc_task_add reports for the same level. Returns p (0 for no
+ *  level), or -1 on a NULL or invalid factor or when the sweep bound is reached. */
 int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX]);
 
 #ifdef __cplusplus
