@@ -7,17 +7,11 @@
 
 #include "hpfc/config.h"
 
+#include "inline.h"
+
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
-
-/* Full unrolling of the short fixed-width loops of the kernels (GCC keeps them rolled at
- * -O2, and at these widths their control costs as much as the arithmetic). */
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
-#define HPFC_UNROLL _Pragma("GCC unroll 16")
-#else
-#define HPFC_UNROLL
-#endif
 
 /* Rows are zero-padded to multiples of 4 entries: JACOBI_W holds any row of a matrix the
  * library forms; a row is its JACOBI_W values followed by an accumulator as wide. */
@@ -98,7 +92,7 @@ static inline void jacobi_norm_update(const double *x, double v, double *n, doub
  * against cancellation); else they follow the formula a - t g, b + t g, with ref[] the
  * references of jacobi_norm_update (the SVD's rows of up to 2 JACOBI_W entries, where
  * the summation would add a third to every rotation). */
-static inline int jacobi_pair(jacobi_row *K, double *nrm, double *ref, int a, int b,
+HPFC_INLINE int jacobi_pair(jacobi_row *K, double *nrm, double *ref, int a, int b,
                               double zero2, const int w, const int cw)
 {
     double *wi = K[a], *wj = K[b];
@@ -183,7 +177,7 @@ static inline int jacobi_pair(jacobi_row *K, double *nrm, double *ref, int a, in
  * jacobi_pair). Cyclic sweeps until every pair is orthogonal; rows with squared norm
  * <= zero2 are frozen. Returns the sweeps used, or -1 if HPFC_SVD_MAX_SWEEPS did not
  * suffice. */
-static inline int jacobi_sweeps(jacobi_row *K, double *nrm, double *ref, const int p,
+HPFC_INLINE int jacobi_sweeps(jacobi_row *K, double *nrm, double *ref, const int p,
                                 double zero2, const int w, const int cw)
 {
     int i, j, sweep;

@@ -4,6 +4,7 @@
 #include "limits_stage.h"
 
 #include "commutation.h"
+#include "inline.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -86,32 +87,41 @@ static int clamp(double *x, double lo, double hi)
     return 0;
 }
 
-static double dot(const double *a, const double *b, int n)
+HPFC_INLINE double dot(const double *a, const double *b, const int n)
 {
     double s = 0.0;
     int i;
+    HPFC_UNROLL
     for (i = 0; i < n; ++i) s += a[i] * b[i];
     return s;
 }
 
-void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *qd,
-                      double dt, const double J[6][HPFC_MAX_DOF],
-                      const double share[3][HPFC_MAX_DOF], double *qdd, double alpha[3],
-                      unsigned *flags)
+/* hpfc_limit_scale for n joints, n a compile-time constant for the full-size arm so that
+ * its per-joint loops unroll */
+HPFC_INLINE void limit_scale_n(const hpfc_chain *ch, const hpfc_params *p, const double *qd,
+                               double dt, const double J[6][HPFC_MAX_DOF],
+                               const double share[3][HPFC_MAX_DOF], double *qdd,
+                               double alpha[3], unsigned *flags, const int n)
 {
     /* joint i: lo[i] <= qdd_i <= hi[i]; TCP axis k: tlo[k] <= J_k . qdd <= thi[k] */
     double lo[HPFC_MAX_DOF], hi[HPFC_MAX_DOF], tlo[3], thi[3];
     double x1[HPFC_MAX_DOF];  /* levels 1+2 unscaled; qdd holds 1+2+3 */
     double js[3][3];          /* J_k . share[l] */
-    const int n = ch->n;
     const int tcp = J != NULL && p->v_tcp_max > 0.0;
     int i, k, l, fits = 1;
 
     alpha[0] = alpha[1] = alpha[2] = 1.0;
+    /* A shorter arm's entries past n are never read; set, so that the compiler, which
+     * cannot bound a runtime n through the unrolled loops, sees them written (the
+     * full-size arm's constant n removes this). */
+    if (n != HPFC_MAX_DOF)
+        for (i = 0; i < HPFC_MAX_DOF; ++i) lo[i] = hi[i] = x1[i] = 0.0;
     if (p->vel_ratio <= 0.0) {
+        HPFC_UNROLL
         for (i = 0; i < n; ++i) qdd[i] = share[0][i] + share[1][i] + share[2][i];
         return;
     }
+    HPFC_UNROLL
     for (i = 0; i < n; ++i) {
         const double a = ch->joint[i].acc_max > 0.0 ? ch->joint[i].acc_max : p->qdd_max;
         const double v = p->vel_ratio * ch->joint[i].vel_max;
@@ -139,6 +149,7 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
     if (tcp)
         for (k = 0; k < 3; ++k) {
             double v = 0.0, s0 = 0.0, s1 = 0.0, s2 = 0.0, t1 = 0.0, t2 = 0.0, lk, hk;
+            HPFC_UNROLL
             for (i = 0; i < n; ++i) {
                 const double j = J[k][i];
                 v += j * qd[i];
@@ -207,4 +218,15 @@ void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *
                 x < tlo[k] - FIT_TOL * (1.0 + fabs(tlo[k])))
                 *flags |= HPFC_LIM_TCP_LEVEL1;
         }
+}
+
+void hpfc_limit_scale(const hpfc_chain *ch, const hpfc_params *p, const double *qd,
+                      double dt, const double J[6][HPFC_MAX_DOF],
+                      const double share[3][HPFC_MAX_DOF], double *qdd, double alpha[3],
+                      unsigned *flags)
+{
+    if (ch->n == HPFC_MAX_DOF)
+        limit_scale_n(ch, p, qd, dt, J, share, qdd, alpha, flags, HPFC_MAX_DOF);
+    else
+        limit_scale_n(ch, p, qd, dt, J, share, qdd, alpha, flags, ch->n);
 }

@@ -9,6 +9,7 @@
 #include "hpfc/kin.h"
 
 #include "finite.h"
+#include "inline.h"
 #include "kin_stage.h"
 #include "vec3.h"
 
@@ -19,19 +20,13 @@
 
 /* The per-joint helpers below are small pieces of one joint step; GCC's -O2 heuristics
  * would leave several out of line (a call, and every pose passed through memory). */
-#if defined(__GNUC__)
-#define KIN_INLINE static inline __attribute__((always_inline))
-#else
-#define KIN_INLINE static inline
-#endif
+#define KIN_INLINE HPFC_INLINE
 /* The 3-row loops: -O2 keeps them rolled, and their control costs as much as the
  * arithmetic (as in priority.c). */
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
 #define KIN_UNROLL _Pragma("GCC unroll 3")
-#define KIN_UNROLL_ALL _Pragma("GCC unroll 16")
 #else
 #define KIN_UNROLL
-#define KIN_UNROLL_ALL
 #endif
 
 /* 1 when T is finite and T.R is a proper rotation to HPFC_ROT_TOL. */
@@ -122,22 +117,22 @@ static uint64_t chain_fingerprint(const hpfc_chain *c)
     for (k = 0; k < FP_LANES; ++k) {
         lane[k] = 0;
     }
-    KIN_UNROLL_ALL
+    HPFC_UNROLL
     for (i = 0; i < HPFC_MAX_DOF; ++i) {
-        KIN_UNROLL_ALL
+        HPFC_UNROLL
         for (k = 0; k < 9; ++k) {
             lane[(k + i) % FP_LANES] ^= word_at((const unsigned char *)&c->joint[i], k);
         }
     }
-    KIN_UNROLL_ALL
+    HPFC_UNROLL
     for (i = 0; i < 4; ++i) {
-        KIN_UNROLL_ALL
+        HPFC_UNROLL
         for (k = 0; k < 12; ++k) {
             lane[(k + i) % FP_LANES] ^= word_at((const unsigned char *)fixed[i], k);
         }
     }
     fp = (uint64_t)(unsigned)c->n;
-    KIN_UNROLL_ALL
+    HPFC_UNROLL
     for (k = 0; k < FP_LANES; ++k) {
         fp ^= rotl64(lane[k], 7 * k);
     }

@@ -31,7 +31,7 @@
 
 #define NJ HPFC_MAX_DOF             /* joint-space width */
 #define NL HPFC_MAT_MAX             /* width of local (task or free) coordinates */
-#define KW ((NJ + 3) & ~3)          /* width of a Jacobi row when p > 4 */
+#define KW ((NJ + 3) & ~3)          /* padded width of a row of T' */
 
 static inline double dot_w(const double *a, const double *b, const int w)
 {
@@ -201,7 +201,7 @@ static void lq(double X[][NL], int p, int wide, jacobi_row *K, double *beta,
  * preconditioning (their Gram matrix is one LR step further towards diagonal). With
  * acc, K's rows carry the identity, permuted as they are sorted: at the end K_i =
  * [s_i y_i' | J_i] with T = Y S J, so J_i is T's right singular vector of s_i. */
-static inline int small_svd(jacobi_row *K, int p, double zero2, int acc, double *sv,
+HPFC_INLINE int small_svd(jacobi_row *K, int p, double zero2, int acc, double *sv,
                             int *perm, const int w)
 {
     double nrm[NJ];
@@ -227,18 +227,43 @@ static inline int small_svd(jacobi_row *K, int p, double zero2, int acc, double 
     return sweeps;
 }
 
-/* small_svd with its row width a constant for the usual sizes (3 and 4 rows), else KW.
- * The second pass with the accumulator (rank-deficient levels only) is not specialised. */
+/* small_svd with its row width a compile-time constant, w = p (a row of T' has p
+ * entries), so that every row loop unrolls: the values of up to 7 rows (level 1 and
+ * its judged rows) and, with the accumulator following at w, the rotations of up to 4
+ * (level 2, which a 3-row level 1 leaves at most four free directions). Others at KW.
+ * *aw receives where the accumulator starts (0 without acc). */
+#define SVD_VALUES(P) \
+    case P: return small_svd(K, P, zero2, 0, sv, perm, P)
+#define SVD_ACC(P) \
+    case P: *aw = P; return small_svd(K, P, zero2, 1, sv, perm, P)
 static int svd_of_rows(jacobi_row *K, int p, double zero2, int acc, double *sv,
-                       int *perm)
+                       int *perm, int *aw)
 {
-    if (acc) return small_svd(K, p, zero2, 1, sv, perm, KW);
+    *aw = 0;
+    if (acc) {
+        switch (p) {
+        SVD_ACC(1);
+        SVD_ACC(2);
+        SVD_ACC(3);
+        SVD_ACC(4);
+        default: *aw = KW; return small_svd(K, p, zero2, 1, sv, perm, KW);
+        }
+    }
     switch (p) {
-    case 3: return small_svd(K, 3, zero2, 0, sv, perm, 3);
-    case 4: return small_svd(K, 4, zero2, 0, sv, perm, 4);
+    SVD_VALUES(1);
+    SVD_VALUES(2);
+    SVD_VALUES(3);
+    SVD_VALUES(4);
+    SVD_VALUES(5);
+    SVD_VALUES(6); /* HPFC_MAX_DOF >= 6 */
+#if HPFC_MAX_DOF >= 7
+    SVD_VALUES(7);
+#endif
     default: return small_svd(K, p, zero2, 0, sv, perm, KW);
     }
 }
+#undef SVD_VALUES
+#undef SVD_ACC
 
 /* z <- G z = H_0 .. H_{p-1} z over the first w entries (the rest of z is zero and
  * stays so), z held in a local array (registers) across the reflections */
@@ -263,7 +288,8 @@ static inline void apply_g_unit_w(double *z, int q, const double X[][NL], const 
     int i, l;
     const double g = beta[p - 1] * X[p - 1][q];
     HPFC_UNROLL
-    for (l = 0; l < NL; ++l) y[l] = l < w ? (l == q ? 1.0 : 0.0) - g * X[p - 1][l] : 0.0;
+    for (l = 0; l < NL; ++l) y[l] = l < w ? 0.0 - g * X[p - 1][l] : 0.0;
+    y[q] = 1.0 - g * X[p - 1][q]; /* q < w */
     for (i = p - 2; i >= 0; --i) reflect_w(y, X[i], beta[i], w);
     HPFC_UNROLL
     for (l = 0; l < NL; ++l) z[l] = l < w ? y[l] : 0.0;
@@ -284,31 +310,35 @@ static void apply_g_all(double (*loc)[NL], int nf, const double X[][NL], const d
     }
 }
 
-/* 1 when the exact rule is certain to keep all p singular values of a wide level's
- * triangle T = L (lower, T[i][j] = Kc[j][i]) without computing them. With W = T^-1,
- * s_min >= 1 / ||W||_F and s_max <= ||T||_F = sqrt(fc), so every s_i > max(rtol s_max,
+/* 1 when the exact rule is certain to keep all p singular values of the level's
+ * triangle T = K' without computing them. T is lower triangular when wide (K = L') and
+ * upper when tall (K = L); T' has the same singular values, so W below inverts whichever
+ * of the two is lower, whose entry (i, l) is K[l][i] (wide) or K[i][l] (tall). With
+ * s_min >= 1 / ||W||_F and s_max <= ||T||_F = sqrt(fc), every s_i > max(rtol s_max,
  * atol / unscale) follows from rtol ||T||_F ||W||_F < 1 and atol ||W||_F < unscale.
  * Both are asked with a 1e-6 margin, and only where ||T||_F ||W||_F <= 1e8: there the
  * computed W is within 2 p eps 1e8 < 1e-6 of the exact one (triangular inversion,
  * Higham ch. 8), so a yes is never wrong. An overflow, a zero pivot or a NaN gives no:
- * then the singular values decide, as always. tol has been checked valid. */
-static int full_rank_certain(const double (*Kc)[KW], int p, double fc, double unscale,
-                             const hpfc_pinv_tol *tol)
+ * then the singular values decide, as always. W is formed a column at a time (column j
+ * needs only its own entries above), so one column is held. tol has been checked valid. */
+static inline int full_rank_certain_w(const jacobi_row *K, int p, double fc, double unscale,
+                                      const hpfc_pinv_tol *tol, const int tall)
 {
-    double W[NL][NL], wf = 0.0, kf;
+    double inv[NL], col[NL], wf = 0.0, kf;
     int i, j, l;
     for (i = 0; i < p; ++i) {
-        const double d = Kc[i][i];
-        double inv;
+        const double d = K[i][i];
         if (!(fabs(d) > 0.0)) return 0;
-        inv = 1.0 / d;
-        W[i][i] = inv;
-        wf += inv * inv;
-        for (j = 0; j < i; ++j) {
+        inv[i] = 1.0 / d;
+    }
+    for (j = 0; j < p; ++j) {
+        col[j] = inv[j];
+        wf += inv[j] * inv[j];
+        for (i = j + 1; i < p; ++i) {
             double t = 0.0;
-            for (l = j; l < i; ++l) t += Kc[l][i] * W[l][j];
-            W[i][j] = -t * inv;
-            wf += W[i][j] * W[i][j];
+            for (l = j; l < i; ++l) t += (tall ? K[i][l] : K[l][i]) * col[l];
+            col[i] = -t * inv[i];
+            wf += col[i] * col[i];
         }
     }
     wf = sqrt(wf);
@@ -318,14 +348,22 @@ static int full_rank_certain(const double (*Kc)[KW], int p, double fc, double un
     return tol->atol * wf * (1.0 + 1e-6) < unscale;
 }
 
-/* The value-only first pass on the p rows of K = T' (destroyed): M's singular values
- * s[0..p), descending (sv, perm: the caller's scratch). Returns the sweeps, or -1 if
- * the bound was reached (s then holds the best effort). */
-static int level_sv(jacobi_row *K, int p, double fc, double unscale, double *s,
-                    double *sv, int *perm)
+static int full_rank_certain(const jacobi_row *K, int p, double fc, double unscale,
+                             const hpfc_pinv_tol *tol, int tall)
+{
+    return tall ? full_rank_certain_w(K, p, fc, unscale, tol, 1)
+                : full_rank_certain_w(K, p, fc, unscale, tol, 0);
+}
+
+/* M's singular values s[0..p), descending, from the p rows of K = T' (destroyed; sv,
+ * perm: the caller's scratch), by the value-only sweeps or, with acc, by the sweeps that
+ * carry the rotations along (*aw: where they start). Returns the sweeps, or -1 if the
+ * bound was reached (s then holds the best effort). */
+static int level_sv(jacobi_row *K, int p, double fc, double unscale, int acc, double *s,
+                    double *sv, int *perm, int *aw)
 {
     int i;
-    const int sweeps = svd_of_rows(K, p, jacobi_zero2(fc), 0, sv, perm);
+    const int sweeps = svd_of_rows(K, p, jacobi_zero2(fc), acc, sv, perm, aw);
     for (i = 0; i < p; ++i) s[i] = sv[perm[i]] * unscale;
     return sweeps;
 }
@@ -335,7 +373,7 @@ int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
     jacobi_row K[NJ];
     double sv[NJ];
     int perm[NJ];
-    int i, l, p;
+    int i, l, p, aw;
     if (s == NULL) return -1;
     for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
     if (fac == NULL || fac->p < 0 || fac->p > NJ) return -1;
@@ -343,8 +381,8 @@ int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
     if (p == 0) return 0;
     for (i = 0; i < p; ++i)
         for (l = 0; l < KW; ++l) K[i][l] = l < p ? fac->K[i][l] : 0.0;
-    /* the level's own first pass on the same rows: the same values to the last bit */
-    if (level_sv(K, p, fac->fc, fac->unscale, s, sv, perm) < 0) {
+    /* the level's own sweeps on the same rows: the same values to the last bit */
+    if (level_sv(K, p, fac->fc, fac->unscale, fac->acc != 0, s, sv, perm, &aw) < 0) {
         for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
         return -1;
     }
@@ -358,18 +396,16 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
                              double *qdd, hpfc_svd *svd_ws, int *rank, int values,
                              int only_whole, hpfc_level_factor *fac)
 {
-    double Ap[NL][NJ];              /* A zero-padded, when n < NJ */
-    const double *ar[NL];           /* rows of A at width NJ */
-    double X[NL][NL];               /* C or C', then the reflections */
-    jacobi_row K[NJ];               /* rows of the Jacobi problem */
-    double Kc[NJ][KW];              /* K = T' before the sweeps */
+    double X[NL][NL];               /* C or C', then the reflections; at the end the new
+                                       free basis in joint space */
+    jacobi_row K[NJ];               /* rows of the Jacobi problem, K = T' before the sweeps */
     double loc[NJ + 1][NL];         /* dq and the new free directions, free coordinates */
     double beta[NL], r[NL], sv[NJ], qp[NJ], dq[NJ];
     const double *qv;
     double fc, scale, unscale, lam2 = 0.0;
     hpfc_pinv_tol sure;             /* the fast path's bound: above atol and damp->eps */
     int perm[NJ];
-    int i, j, l, m, n, k, f, p, wide, sweeps, kept, nf, valid;
+    int i, j, l, m, n, k, f, p, wide, sweeps, kept, nf, valid, acc, aw = 0;
 
     if (rank) *rank = 0;
     if (fac) fac->p = 0;
@@ -393,22 +429,15 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         return hpfc_mat_is_finite(A) ? HPFC_OK : HPFC_E_NONFINITE;
 
     if (n == NJ) {
-        for (i = 0; i < m; ++i) ar[i] = A->a[i];
         qv = qdd;
     } else {
-        for (i = 0; i < m; ++i) {
-            for (j = 0; j < NJ; ++j) Ap[i][j] = j < n ? A->a[i][j] : 0.0;
-            ar[i] = Ap[i];
-        }
         for (j = 0; j < NJ; ++j) qp[j] = j < n ? qdd[j] : 0.0;
         qv = qp;
     }
 
-    /* r = b - A qdd */
-    for (i = 0; i < m; ++i) r[i] = b[i] - dot_w(ar[i], qv, NJ);
-
-    /* C = A Z', as the rows of X (wide) or as its columns (tall). Every entry of A
-     * reaches C (0 * NaN is NaN), so a NaN or Inf in A shows in ||C||_F. */
+    /* r = b - A qdd, and C = A Z' as the rows of X (wide) or as its columns (tall), a row
+     * of A at a time at width NJ (zero-padded when n < NJ). Every entry of A reaches C
+     * (0 * NaN is NaN), so a NaN or Inf in A shows in ||C||_F. */
     wide = m <= f;
     p = wide ? m : f;
     if (!wide)
@@ -417,20 +446,23 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             for (l = 0; l < NL; ++l) X[i][l] = 0.0;
         }
     for (i = 0; i < m; ++i) {
-        double c[NL];
+        double ct[NL], ap[NJ];
+        double *c = wide ? X[i] : ct;   /* a wide level's row of C is a row of X */
+        const double *ar = A->a[i];
+        if (n < NJ) {
+            for (j = 0; j < NJ; ++j) ap[j] = j < n ? A->a[i][j] : 0.0;
+            ar = ap;
+        }
+        r[i] = b[i] - dot_w(ar, qv, NJ);
         if (ns->form == HPFC_NS_BASIS) {
             HPFC_UNROLL
-            for (l = 0; l < NL; ++l) c[l] = l < f ? dot_w(ar[i], ns->Z[l], NJ) : 0.0;
+            for (l = 0; l < NL; ++l) c[l] = l < f ? dot_w(ar, ns->Z[l], NJ) : 0.0;
         } else {
             HPFC_UNROLL
-            for (l = 0; l < NL; ++l) c[l] = l < NJ ? ar[i][l] : 0.0;
+            for (l = 0; l < NL; ++l) c[l] = l < NJ ? ar[l] : 0.0;
         }
-        if (wide) {
-            HPFC_UNROLL
-            for (l = 0; l < NL; ++l) X[i][l] = c[l];
-        } else {
+        if (!wide)
             for (l = 0; l < f; ++l) X[l][i] = c[l];
-        }
     }
     fc = 0.0;
     for (i = 0; i < p; ++i) fc += dot_w(X[i], X[i], NL);
@@ -466,12 +498,8 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     }
 
     /* The full-rank result (the usual case), while K is still T': loc[0] = pinv(T) t =
-     * T^-1 t, T[i][j] = Kc[j][i] (forward substitution when T = L, wide; backward when
+     * T^-1 t, T[i][j] = K[j][i] (forward substitution when T = L, wide; backward when
      * T = L', tall); with G applied (wide) once the rank is known, and loc[1 + j] = G e_{p+j}. */
-    for (i = 0; i < p; ++i) {
-        HPFC_UNROLL
-        for (l = 0; l < KW; ++l) Kc[i][l] = K[i][l];
-    }
     HPFC_UNROLL
     for (l = 0; l < NL; ++l) loc[0][l] = 0.0;
     {
@@ -479,37 +507,45 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         if (wide) {
             for (i = 0; i < p; ++i) {
                 double s = r[i];
-                for (j = 0; j < i; ++j) s -= Kc[j][i] * u[j];
-                u[i] = s / Kc[i][i];
+                for (j = 0; j < i; ++j) s -= K[j][i] * u[j];
+                u[i] = s / K[i][i];
             }
         } else {
             for (i = p - 1; i >= 0; --i) {
                 double s = r[i];
-                for (j = i + 1; j < p; ++j) s -= Kc[j][i] * u[j];
-                u[i] = s / Kc[i][i];
+                for (j = i + 1; j < p; ++j) s -= K[j][i] * u[j];
+                u[i] = s / K[i][i];
             }
         }
         if (scale != 1.0)
             for (i = 0; i < p; ++i) u[i] *= scale;
     }
+    valid = tol->rtol >= 0.0 && tol->rtol <= DBL_MAX && tol->atol >= 0.0 && tol->atol <= DBL_MAX;
+    if (damp != NULL && !(damp->lambda_max > 0.0)) damp = NULL;
+    /* A level that may keep fewer rows than it has or be damped needs the rotations when
+     * its values decide: they are carried along in the one pass that finds the values.
+     * A level wanted whole (undamped) is used only at full rank, by its triangle. */
+    acc = !only_whole || damp != NULL;
     if (fac) {
         fac->p = p;
         fac->fc = fc;
         fac->unscale = unscale;
-        for (i = 0; i < p; ++i)
-            for (l = 0; l < p; ++l) fac->K[i][l] = Kc[i][l];
+        fac->acc = acc;
+        for (i = 0; i < p; ++i) { /* whole rows: K's are zero beyond p */
+            HPFC_UNROLL
+            for (l = 0; l < HPFC_MAT_MAX; ++l) fac->K[i][l] = K[i][l];
+        }
     }
-    valid = tol->rtol >= 0.0 && tol->rtol <= DBL_MAX && tol->atol >= 0.0 && tol->atol <= DBL_MAX;
-    if (damp != NULL && !(damp->lambda_max > 0.0)) damp = NULL;
     sure = *tol;
     if (damp != NULL && damp->eps > sure.atol) sure.atol = damp->eps;
     kept = 0;
-    if (!values && valid && wide &&
-        full_rank_certain((const double(*)[KW])Kc, p, fc, unscale, &sure)) {
+    /* A tall level wanted whole has lost rank whatever its values: they say how much. */
+    if (!values && valid && (wide || !only_whole) &&
+        full_rank_certain((const jacobi_row *)K, p, fc, unscale, &sure, !wide)) {
         kept = p; /* the usual case: no singular values needed */
     } else {
         /* the singular values of T (= those of M that can be non-zero) */
-        sweeps = level_sv(K, p, fc, unscale, svd_ws->s, sv, perm);
+        sweeps = level_sv(K, p, fc, unscale, acc, svd_ws->s, sv, perm, &aw);
         svd_ws->sweeps = sweeps < 0 ? HPFC_SVD_MAX_SWEEPS : sweeps;
         svd_ws->k = p;
         if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
@@ -534,15 +570,10 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         apply_g_all(loc, nf, (const double(*)[NL])X, beta, p, f);
     }
     if (kept < p || lam2 > 0.0) {
-        /* Rank-deficient or damped: again with the accumulator. pinv(T) t = sum over
-         * kept i of J_i (K_i . t) / (s_i^2 + lambda^2) (lambda = 0 undamped); the free
-         * directions are E J_i' for the other i and G e_q for q >= p (wide). */
-        for (i = 0; i < p; ++i) {
-            HPFC_UNROLL
-            for (l = 0; l < KW; ++l) K[i][l] = Kc[i][l];
-        }
-        sweeps = svd_of_rows(K, p, jacobi_zero2(fc), 1, sv, perm);
-        if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
+        /* Rank-deficient or damped (so acc: the sweeps above carried the rotations): T =
+         * Y S J, K_i = [s_i y_i' | J_i]. pinv(T) t = sum over kept i of J_i (K_i . t) /
+         * (s_i^2 + lambda^2) (lambda = 0 undamped); the free directions are E J_i' for
+         * the other i and G e_q for q >= p (wide). */
         for (j = 0; j <= nf; ++j) {
             HPFC_UNROLL
             for (l = 0; l < NL; ++l) loc[j][l] = 0.0;
@@ -552,12 +583,12 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             double c = 0.0;
             for (l = 0; l < p; ++l) c += ki[l] * r[l];
             c *= scale / (sv[perm[i]] * sv[perm[i]] + lam2);
-            for (l = 0; l < p; ++l) loc[0][l] += ki[KW + l] * c;
+            for (l = 0; l < p; ++l) loc[0][l] += ki[aw + l] * c;
         }
         for (j = 0; j < nf; ++j) {
             const int q = kept + j;
             if (q < p)
-                for (l = 0; l < p; ++l) loc[1 + j][l] = K[perm[q]][KW + l];
+                for (l = 0; l < p; ++l) loc[1 + j][l] = K[perm[q]][aw + l];
             else
                 loc[1 + j][q] = 1.0;
         }
@@ -565,7 +596,8 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             for (j = 0; j <= nf; ++j) apply_g_w(loc[j], (const double(*)[NL])X, beta, p, NL);
     }
 
-    /* to the joint space: dq = Z' loc[0], Z_new = rows Z' loc[1 + j] */
+    /* to the joint space: dq = Z' loc[0], Z_new = rows Z' loc[1 + j] (formed in X, whose
+     * reflections are no longer needed) */
     to_joint(ns, loc[0], dq);
     if (ns->form == HPFC_NS_IDENTITY) {
         for (j = 0; j < nf; ++j) {
@@ -574,11 +606,10 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         }
         ns->form = HPFC_NS_BASIS;
     } else {
-        double Zn[NJ][NJ];
-        for (j = 0; j < nf; ++j) to_joint(ns, loc[1 + j], Zn[j]);
+        for (j = 0; j < nf; ++j) to_joint(ns, loc[1 + j], X[j]);
         for (j = 0; j < nf; ++j) {
             HPFC_UNROLL
-            for (l = 0; l < NJ; ++l) ns->Z[j][l] = Zn[j][l];
+            for (l = 0; l < NJ; ++l) ns->Z[j][l] = X[j][l];
         }
     }
 

@@ -17,20 +17,6 @@
 extern "C" {
 #endif
 
-/** How hpfc_nullspace holds N. */
-enum {
-    HPFC_NS_IDENTITY = 0,   /**< N = I (k = 0); Z unused */
-    HPFC_NS_BASIS = 1       /**< N = Z' Z */
-};
-
-typedef struct {
-    int n;                                  /**< joints */
-    int k;                                  /**< directions used so far (rank of I - N) */
-    int form;                               /**< HPFC_NS_* */
-    double Z[HPFC_MAX_DOF][HPFC_MAX_DOF];   /**< HPFC_NS_BASIS: rows 0..n-k-1 orthonormal,
-                                                 span range(N), zero beyond entry n */
-} hpfc_nullspace;
-
 /** Damped least squares for a level (docs/method.md sec. 2.8): when the smallest kept
  *  singular value s_min of M = A N falls below eps, every kept direction's gain 1/s
  *  becomes s / (s^2 + lambda^2), lambda^2 = lambda_max^2 (1 - (s_min / eps)^2).
