@@ -28,7 +28,11 @@ CFLAGS   ?= -O2 -g
 # The core's warning set is part of its contract: never relax it here.
 WARN     := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror
 CPPFLAGS_CORE := -Iinclude
-CORE_CFLAGS   := $(WARN) $(CFLAGS) -fstack-usage -fcallgraph-info=su
+# The core never reads errno: without it sqrt compiles to the one instruction it is, not
+# to a call kept for a domain error that cannot occur there (docs/timing.md). Before
+# CFLAGS, so that a user's -fmath-errno wins.
+CORE_FPFLAGS  := -fno-math-errno
+CORE_CFLAGS   := $(WARN) $(CORE_FPFLAGS) $(CFLAGS) -fstack-usage -fcallgraph-info=su
 # Test and tool code: same warnings, POSIX for the host programs.
 HOST_CFLAGS   := $(WARN) $(CFLAGS) -D_POSIX_C_SOURCE=200809L
 # Header dependencies: every compile writes the headers it read (system headers aside)

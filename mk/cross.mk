@@ -60,7 +60,7 @@ M7_TWIN   := $(M7_DIR)/hpfc-m7-host
 # Header dependencies: DEPFLAGS of the top Makefile, read at the end of this file.
 $(M7_DIR)/obj/%.o: src/%.c
 	@mkdir -p $(dir $@)
-	$(M7_PREFIX)gcc $(CPPFLAGS_CORE) $(M7_WARN) $(M7_ARCH) -ffreestanding $(M7_CFLAGS) \
+	$(M7_PREFIX)gcc $(CPPFLAGS_CORE) $(M7_WARN) $(M7_ARCH) -ffreestanding $(CORE_FPFLAGS) $(M7_CFLAGS) \
 	  -fstack-usage -fcallgraph-info=su $(DEPFLAGS) -c $< -o $@
 
 $(M7_LIB): $(M7_OBJ)

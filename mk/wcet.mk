@@ -43,7 +43,7 @@ $(WCET_BIN): $(WCET_HOST_OBJ) $(LIB)
 
 $(WCET_DIR)/cg/src/%.o: src/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS_CORE) $(WARN) $(WCET_CG_CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS_CORE) $(WARN) $(CORE_FPFLAGS) $(WCET_CG_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 $(WCET_DIR)/cg/%.o: sim/toy/%.c
 	@mkdir -p $(dir $@)

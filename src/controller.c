@@ -652,8 +652,6 @@ static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, i
 {
     hpfc_work *w = &c->work;
     const int n = c->chain.n;
-    hpfc_nullspace ns, ns1;
-    double qdd1[HPFC_MAX_DOF];
     hpfc_status st;
     int r, j, rows2, keep, met = 1;
 
@@ -661,7 +659,7 @@ static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, i
                              : jl_candidates(&w->A1, b1, rows1 - out->jl_rows, rows1, in->qd,
                                              c->params.K_jl * c->params.K_sj, n);
     out->rows1 = keep;
-    st = level1_solve(c, b1, keep, &ns, qdd, out);
+    st = level1_solve(c, b1, keep, &w->ns, qdd, out);
     if (st == HPFC_E_RANK_LOSS) out->rows1 = rows1; /* the level as it was asked */
     if (st != HPFC_OK) return st;
     out->res[0] = residual(&w->A1, b1, qdd);
@@ -670,11 +668,11 @@ static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, i
     rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
     if (!(hpfc_finite_acc(hpfc_finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
         return HPFC_E_RANGE;
-    if (keep == rows1) return levels23(c, in, &ns, qdd, share, out);
+    if (keep == rows1) return levels23(c, in, &w->ns, qdd, share, out);
 
-    ns1 = ns;
-    for (j = 0; j < n; ++j) qdd1[j] = qdd[j];
-    st = levels23(c, in, &ns, qdd, share, out);
+    w->ns1 = w->ns;
+    for (j = 0; j < n; ++j) w->qdd1[j] = qdd[j];
+    st = levels23(c, in, &w->ns, qdd, share, out);
     if (st != HPFC_OK) return st;
     for (r = keep; r < rows1; ++r) met &= row_dot(&w->A1, r, qdd, n) <= b1[r];
     if (met) {
@@ -684,13 +682,13 @@ static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, i
         out->jl_rows -= rows1 - keep;
         return HPFC_OK;
     }
-    for (j = 0; j < n; ++j) qdd[j] = qdd1[j];
-    st = level1_judged(c, b1, keep, rows1, &ns1, qdd, out);
+    for (j = 0; j < n; ++j) qdd[j] = w->qdd1[j];
+    st = level1_judged(c, b1, keep, rows1, &w->ns1, qdd, out);
     if (st != HPFC_OK) return st;
     out->rows1 = rows1;
     w->A1.rows = rows1;
     out->res[0] = residual(&w->A1, b1, qdd);
-    return levels23(c, in, &ns1, qdd, share, out);
+    return levels23(c, in, &w->ns1, qdd, share, out);
 }
 
 hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)

@@ -127,6 +127,10 @@ typedef struct {
     hpfc_mat Ajl;                  /**< level 1's joint-limit rows judged for release */
     double bjl[HPFC_MAT_MAX];      /**< their right-hand side */
     hpfc_mat A;                    /**< task matrix of level 2 */
+    hpfc_nullspace ns;             /**< the levels' null space as they are solved */
+    hpfc_nullspace ns1;            /**< level 1's without its judged joint-limit rows, kept
+                                        for their second stage (docs/method.md sec. 2.7) */
+    double qdd1[HPFC_MAX_DOF];     /**< level 1's command without those rows */
     hpfc_svd svd;                  /**< the current level's singular values, when computed */
     double b[HPFC_MAT_MAX];        /**< level 2's right-hand side */
     double bias[6];                /**< dJ/dt qd in the base frame (bias_accel) */
