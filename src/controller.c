@@ -8,6 +8,7 @@
 #include "commutation.h"
 #include "contact_machine.h"
 #include "finite.h"
+#include "inline.h"
 #include "kin_stage.h"
 #include "limits_stage.h"
 #include "priority.h"
@@ -108,10 +109,9 @@ static hpfc_status check_ctx(const hpfc_ctrl *c)
     return HPFC_OK;
 }
 
-static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
+HPFC_INLINE hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in, const int n)
 {
     const hpfc_params *p = &c->params;
-    const int n = c->chain.n;
     int i;
     double z = 0.0 * in->dt;
     z = hpfc_finite_acc(z, in->q, n);
@@ -125,6 +125,7 @@ static hpfc_status check_input(const hpfc_ctrl *c, const hpfc_input *in)
     /* Negated comparisons: a NaN written into the limits or the margins fails them. */
     if (!(in->dt >= p->dt_min_ratio * p->Ts && in->dt <= p->dt_max_ratio * p->Ts))
         return HPFC_E_RANGE;
+    HPFC_UNROLL
     for (i = 0; i < n; ++i) {
         const hpfc_joint *jt = &c->chain.joint[i];
         if (!(in->q[i] >= jt->lower - p->q_margin && in->q[i] <= jt->upper + p->q_margin))
@@ -238,15 +239,14 @@ static double impact_brake(const hpfc_params *p, const hpfc_kin *k, const double
 }
 
 /* Lines 6-10: constraint functions, commutation terms and the level-1 task. */
-static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
-                       const double F[6], const double dF[6], const hpfc_contact_in *ci,
-                       hpfc_output *out, hpfc_mat *A, double *b)
+HPFC_INLINE int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
+                            const double F[6], const double dF[6], const hpfc_contact_in *ci,
+                            hpfc_output *out, hpfc_mat *A, double *b, const int n)
 {
     const double dt = in->dt;
     const int contact = s->contact.mode == HPFC_MODE_CONTACT;
     const hpfc_params *p = &c->params;
     const hpfc_kin *k = &c->work.kin;
-    const int n = c->chain.n;
     const double ts = p->torque_scale;
     /* Jn rows selected by H_eq: tool-z velocity and the angular rates about tool x, y. */
     static const int jn_row[3] = {2, 3, 4};
@@ -314,6 +314,7 @@ static int level1_task(const hpfc_ctrl *c, hpfc_state *s, const hpfc_input *in,
         for (i = 0; i < 3; ++i) b[i] = p->K_eq[i] * (acc[i] - c->work.bias_n[jn_row[i]]);
     }
     for (i = 0; i < 3; ++i) {
+        HPFC_UNROLL
         for (j = 0; j < n; ++j) A->a[i][j] = p->K_eq[i] * k->Jn[jn_row[i]][j];
         if (contact) b[i] = -(p->W_eq[i] / p->Ks_eq[i]) * out->s_eq[i] * p->u_plus;
     }
@@ -350,12 +351,12 @@ static void bias_stage(const hpfc_params *p, const double *qd, hpfc_work *w)
 }
 
 /* Lines 11-12: the level-2 task on the selected base-frame components. */
-static int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dref[6],
-                       const double ddref[6], hpfc_output *out, hpfc_mat *A, double *b)
+HPFC_INLINE int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dref[6],
+                            const double ddref[6], hpfc_output *out, hpfc_mat *A, double *b,
+                            const int n)
 {
     const hpfc_params *p = &c->params;
     const hpfc_kin *k = &c->work.kin;
-    const int n = c->chain.n;
     double e[6];
     int i, j, rows = 0;
 
@@ -368,6 +369,7 @@ static int level2_task(const hpfc_ctrl *c, const hpfc_input *in, const double dr
     for (i = 0; i < 6; ++i) {
         double v = 0.0, de;
         if (!(p->track_mask & (1u << i))) continue;
+        HPFC_UNROLL
         for (j = 0; j < n; ++j) {
             A->a[rows][j] = k->J[i][j];
             v += k->J[i][j] * in->qd[j];
@@ -404,13 +406,15 @@ static void tilt_feedforward(const hpfc_ctrl *c, const hpfc_input *in, const dou
     }
 }
 
-static double residual(const hpfc_mat *A, const double *b, const double *x)
+/* ||A x - b||, A with n columns */
+HPFC_INLINE double residual(const hpfc_mat *A, const double *b, const double *x, const int n)
 {
     double s2 = 0.0;
     int i, j;
     for (i = 0; i < A->rows; ++i) {
         double r = -b[i];
-        for (j = 0; j < A->cols; ++j) r += A->a[i][j] * x[j];
+        HPFC_UNROLL
+        for (j = 0; j < n; ++j) r += A->a[i][j] * x[j];
         s2 += r * r;
     }
     return sqrt(s2);
@@ -505,16 +509,18 @@ static void level_tol(const hpfc_params *p, hpfc_pinv_tol *tol)
 /* Lines 15-16: the first rows rows of level 1 (w->A1, b1) as one level, from N_0 = I.
  * Sec. 4.6.3: without full row rank the force constraints cannot be guaranteed and the
  * step stops (HPFC_E_RANK_LOSS), so a partial level 1 is not worth computing. */
-static hpfc_status level1_solve(hpfc_ctrl *c, const double *b1, int rows, hpfc_nullspace *ns,
-                                double *qdd, hpfc_output *out)
+HPFC_INLINE hpfc_status level1_solve(hpfc_ctrl *c, const double *b1, int rows,
+                                     hpfc_nullspace *ns, double *qdd, hpfc_output *out,
+                                     const int n)
 {
     hpfc_work *w = &c->work;
     hpfc_pinv_tol tol;
     hpfc_status st;
     int i;
     level_tol(&c->params, &tol);
-    for (i = 0; i < c->chain.n; ++i) qdd[i] = 0.0;
-    (void)hpfc_nullspace_init(ns, c->chain.n);
+    HPFC_UNROLL
+    for (i = 0; i < n; ++i) qdd[i] = 0.0;
+    (void)hpfc_nullspace_init(ns, n);
     w->A1.rows = rows;
     st = hpfc_level_add(ns, &w->A1, b1, &tol, qdd, &w->svd, &out->rank1, &out->factor[0],
                         HPFC_LEVEL_WHOLE);
@@ -547,17 +553,18 @@ static hpfc_status level1_judged(hpfc_ctrl *c, const double *b1, int from, int t
 
 /* Lines 17-19 after level 1 (qdd, ns; w->A, w->b hold level 2): the three levels'
  * shares of the command, before the limits. */
-static hpfc_status levels23(hpfc_ctrl *c, const hpfc_input *in, hpfc_nullspace *ns,
-                            double *qdd, double share[3][HPFC_MAX_DOF], hpfc_output *out)
+HPFC_INLINE hpfc_status levels23(hpfc_ctrl *c, const hpfc_input *in, hpfc_nullspace *ns,
+                                 double *qdd, double share[3][HPFC_MAX_DOF], hpfc_output *out,
+                                 const int n)
 {
     hpfc_work *w = &c->work;
     const hpfc_params *p = &c->params;
-    const int n = c->chain.n;
     hpfc_pinv_tol tol;
     double r3[HPFC_MAX_DOF];
     int i;
 
     level_tol(p, &tol);
+    HPFC_UNROLL
     for (i = 0; i < n; ++i) {
         share[0][i] = qdd[i];
         share[1][i] = share[2][i] = 0.0;
@@ -567,7 +574,8 @@ static hpfc_status levels23(hpfc_ctrl *c, const hpfc_input *in, hpfc_nullspace *
         const hpfc_status st = hpfc_level_add_damped(ns, &w->A, w->b, &tol, &damp, qdd, &w->svd,
                                                      &out->rank2, &out->factor[1], 0);
         if (st != HPFC_OK) return st;
-        out->res[1] = residual(&w->A, w->b, qdd);
+        out->res[1] = residual(&w->A, w->b, qdd, n);
+        HPFC_UNROLL
         for (i = 0; i < n; ++i) share[1][i] = qdd[i] - share[0][i];
     }
 
@@ -582,11 +590,17 @@ static hpfc_status levels23(hpfc_ctrl *c, const hpfc_input *in, hpfc_nullspace *
      * registers across level 2 they cost the redundant arm's path instructions. */
     if (n > 6 || out->rows1 + w->A.rows < n) {
         double b3[HPFC_MAX_DOF], s2 = 0.0;
+        /* never read past n; written for the compiler, which cannot bound a runtime n
+         * through the unrolled loops (the full-size arm's constant n removes this) */
+        if (n != HPFC_MAX_DOF)
+            for (i = 0; i < HPFC_MAX_DOF; ++i) b3[i] = 0.0;
+        HPFC_UNROLL
         for (i = 0; i < n; ++i) {
             b3[i] = level3_b(p, in, i);
             r3[i] = b3[i] - qdd[i];
         }
         hpfc_nullspace_project(ns, r3, r3);
+        HPFC_UNROLL
         for (i = 0; i < n; ++i) {
             qdd[i] += r3[i];
             share[2][i] = r3[i];
@@ -646,12 +660,12 @@ static int jl_candidates(hpfc_mat *A1, double *b1, int base, int rows1, const do
  * joint still braking towards its limit keeps its row unjudged. So every joint in its
  * zone follows its row or moves off faster (docs/joint-limits.md). HPFC_E_RANK_LOSS when
  * level 1 loses rank (the caller still commits); any other error refuses the period. */
-static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, int rows1,
-                               const double dref[6], const double ddref[6], hpfc_output *out,
-                               double *qdd, double share[3][HPFC_MAX_DOF])
+HPFC_INLINE hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, int rows1,
+                                    const double dref[6], const double ddref[6],
+                                    hpfc_output *out, double *qdd,
+                                    double share[3][HPFC_MAX_DOF], const int n)
 {
     hpfc_work *w = &c->work;
-    const int n = c->chain.n;
     hpfc_status st;
     int r, j, rows2, keep, met = 1;
 
@@ -659,20 +673,20 @@ static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, i
                              : jl_candidates(&w->A1, b1, rows1 - out->jl_rows, rows1, in->qd,
                                              c->params.K_jl * c->params.K_sj, n);
     out->rows1 = keep;
-    st = level1_solve(c, b1, keep, &w->ns, qdd, out);
+    st = level1_solve(c, b1, keep, &w->ns, qdd, out, n);
     if (st == HPFC_E_RANK_LOSS) out->rows1 = rows1; /* the level as it was asked */
     if (st != HPFC_OK) return st;
-    out->res[0] = residual(&w->A1, b1, qdd);
+    out->res[0] = residual(&w->A1, b1, qdd, n);
 
     /* Lines 11-12: level 2's rows, the same with or without the judged rows */
-    rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b);
+    rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b, n);
     if (!(hpfc_finite_acc(hpfc_finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
         return HPFC_E_RANGE;
-    if (keep == rows1) return levels23(c, in, &w->ns, qdd, share, out);
+    if (keep == rows1) return levels23(c, in, &w->ns, qdd, share, out, n);
 
     w->ns1 = w->ns;
     for (j = 0; j < n; ++j) w->qdd1[j] = qdd[j];
-    st = levels23(c, in, &w->ns, qdd, share, out);
+    st = levels23(c, in, &w->ns, qdd, share, out, n);
     if (st != HPFC_OK) return st;
     for (r = keep; r < rows1; ++r) met &= row_dot(&w->A1, r, qdd, n) <= b1[r];
     if (met) {
@@ -687,11 +701,14 @@ static hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *b1, i
     if (st != HPFC_OK) return st;
     out->rows1 = rows1;
     w->A1.rows = rows1;
-    out->res[0] = residual(&w->A1, b1, qdd);
-    return levels23(c, in, &w->ns1, qdd, share, out);
+    out->res[0] = residual(&w->A1, b1, qdd, n);
+    return levels23(c, in, &w->ns1, qdd, share, out, n);
 }
 
-hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
+/* The period for an arm of n joints (checked by check_ctx), n a compile-time constant for
+ * the full-size arm, so that the per-joint loops of the stages inlined here unroll. */
+HPFC_INLINE hpfc_status step_n(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out,
+                               const int n)
 {
     hpfc_work *w;
     hpfc_state *s;
@@ -700,19 +717,13 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     double b1[HPFC_MAT_MAX], share[3][HPFC_MAX_DOF];
     hpfc_contact_in ci;
     hpfc_status st;
-    int i, n, rows1;
+    int i, rows1;
 
-    if (out == NULL) return HPFC_E_NULL;
-    zero_output(out, HPFC_OK);
-    if (c == NULL || in == NULL) return finish(out, HPFC_E_NULL);
-    if (!c->ready) return finish(out, HPFC_E_NOT_INIT);
-    st = check_ctx(c);
-    if (st == HPFC_OK) st = check_input(c, in);
+    st = check_input(c, in, n);
     if (st != HPFC_OK) return finish(out, st);
 
     w = &c->work;
     p = &c->params;
-    n = c->chain.n;
     /* Until the commit only the contact machine and the integrals change, and a refusal
      * puts them back. */
     s = &c->state;
@@ -744,11 +755,11 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     }
 
     /* Lines 7-10 and 15-16: level 1. */
-    rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A1, b1);
+    rows1 = level1_task(c, s, in, F, dF, &ci, out, &w->A1, b1, n);
     if (s->contact.mode == HPFC_MODE_CONTACT) tilt_feedforward(c, in, ddref, b1);
     out->rows1 = rows1;
     if (!level1_finite(out, F, dF, dref, ddref, b1, rows1)) return refuse(c, out, HPFC_E_RANGE);
-    st = solve_stage(c, in, b1, rows1, dref, ddref, out, qdd, share);
+    st = solve_stage(c, in, b1, rows1, dref, ddref, out, qdd, share, n);
     /* A rank loss, whose measurement was valid, still commits, so the next period's
      * differences are consistent. */
     if (st == HPFC_E_RANK_LOSS) {
@@ -770,6 +781,19 @@ hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
     for (i = 0; i < n; ++i) out->qdd_c[i] = qdd[i];
     c->state.steps++;
     return HPFC_OK;
+}
+
+hpfc_status hpfc_step(hpfc_ctrl *c, const hpfc_input *in, hpfc_output *out)
+{
+    hpfc_status st;
+    if (out == NULL) return HPFC_E_NULL;
+    zero_output(out, HPFC_OK);
+    if (c == NULL || in == NULL) return finish(out, HPFC_E_NULL);
+    if (!c->ready) return finish(out, HPFC_E_NOT_INIT);
+    st = check_ctx(c);
+    if (st != HPFC_OK) return finish(out, st);
+    return c->chain.n == HPFC_MAX_DOF ? step_n(c, in, out, HPFC_MAX_DOF)
+                                      : step_n(c, in, out, c->chain.n);
 }
 
 int hpfc_output_sv(const hpfc_output *out, int level, double s[HPFC_MAT_MAX])
