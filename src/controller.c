@@ -18,9 +18,21 @@
 #include <string.h>
 
 
+/* Everything but the storage of the two triangles, which is read only within p (0 here)
+ * and written by the levels that run: 850 of the struct's bytes need no clearing in
+ * every period. */
 static void zero_output(hpfc_output *out, hpfc_status st)
 {
-    memset(out, 0, sizeof *out);
+    char *const after = (char *)out->factor + sizeof out->factor;
+    int i;
+    memset(out, 0, offsetof(hpfc_output, factor));
+    memset(after, 0, sizeof *out - (size_t)(after - (char *)out));
+    for (i = 0; i < 2; ++i) {
+        out->factor[i].p = 0;
+        out->factor[i].fc = 0.0;
+        out->factor[i].unscale = 0.0;
+        out->factor[i].acc = 0;
+    }
     hpfc_pose_identity(&out->tcp);
     out->status = st;
 }

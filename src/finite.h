@@ -4,6 +4,8 @@
 #ifndef HPFC_SRC_FINITE_H
 #define HPFC_SRC_FINITE_H
 
+#include "inline.h"
+
 /* z + 0 x_0 + .. + 0 x_{n-1}: NaN as soon as one x_i is NaN or infinite (0 Inf is NaN),
  * z itself otherwise (0 x is +-0 for a finite x). Summed without a branch per entry, the
  * input checks of hpfc_step cost a third of an isfinite() loop's. It relies on IEEE 754
@@ -12,6 +14,7 @@
 static inline double hpfc_finite_acc(double z, const double *x, int n)
 {
     int i;
+    HPFC_UNROLL
     for (i = 0; i < n; ++i) z += 0.0 * x[i];
     return z;
 }

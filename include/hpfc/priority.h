@@ -23,7 +23,8 @@ typedef struct {
                                                  keep fewer rows or be damped), 0: from the
                                                  value-only ones; hpfc_output_sv repeats
                                                  the same to the last bit */
-    double K[HPFC_MAT_MAX][HPFC_MAT_MAX];
+    double K[HPFC_MAT_MAX][HPFC_MAT_MAX];   /**< rows and columns 0..p-1; the rest is not
+                                                 written (hpfc_step does not clear it) */
 } hpfc_level_factor;
 
 /** How hpfc_nullspace holds N. */
