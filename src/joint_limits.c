@@ -9,17 +9,19 @@
 #include <math.h>
 #include <stddef.h>
 
-int hpfc_jl_rows(const hpfc_chain *ch, const hpfc_params *p, const double *q,
-                 const double *qd, int room, hpfc_mat *A, double *b, int row0,
-                 unsigned *mask, unsigned *flags)
+/* hpfc_jl_rows for n joints, a compile-time constant for the full-size arm (its loop
+ * over the joints unrolls) */
+HPFC_INLINE int jl_rows_n(const hpfc_chain *ch, const hpfc_params *p, const double *q,
+                          const double *qd, int room, hpfc_mat *A, double *b, int row0,
+                          unsigned *mask, unsigned *flags, const int n)
 {
     double phi[HPFC_MAX_DOF], side[HPFC_MAX_DOF];
     int used[HPFC_MAX_DOF];
-    const int n = ch->n;
     int i, j, r, cand = 0, added = 0;
 
     *mask = 0;
     if (p->u_jl <= 0.0) return 0;
+    HPFC_UNROLL
     for (i = 0; i < n; ++i) {
         const double up = q[i] - (ch->joint[i].upper - p->jl_margin) + p->K_jl * qd[i];
         const double lo = (ch->joint[i].lower + p->jl_margin) - q[i] - p->K_jl * qd[i];
@@ -49,6 +51,15 @@ int hpfc_jl_rows(const hpfc_chain *ch, const hpfc_params *p, const double *q,
     }
     if (added < cand) *flags |= HPFC_LIM_ROWS_FULL;
     return added;
+}
+
+int hpfc_jl_rows(const hpfc_chain *ch, const hpfc_params *p, const double *q,
+                 const double *qd, int room, hpfc_mat *A, double *b, int row0,
+                 unsigned *mask, unsigned *flags)
+{
+    return ch->n == HPFC_MAX_DOF
+               ? jl_rows_n(ch, p, q, qd, room, A, b, row0, mask, flags, HPFC_MAX_DOF)
+               : jl_rows_n(ch, p, q, qd, room, A, b, row0, mask, flags, ch->n);
 }
 
 /* Largest a in [0, 1] with lo <= x + a d <= hi, given lo <= x <= hi; when x is already

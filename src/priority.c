@@ -128,16 +128,15 @@ hpfc_status hpfc_nullspace_matrix(const hpfc_nullspace *ns, hpfc_mat *N)
  * entry p.
  * When wide, the rows are pivoted (the largest remaining norm first, with r permuted
  * alike: P X = [L 0] H', t = P r): the triangle is then graded and the Jacobi sweeps
- * on L' need fewer rotations. */
+ * on L' need fewer rotations. rn holds the rows' squared norms on entry (the caller's,
+ * formed with ||C||_F), downdated here for the pivot choice only. */
 static inline void lq_w(double X[][NL], int p, int wide, jacobi_row *K,
-                        double *beta, double *r, const int w)
+                        double *beta, double *r, double *rn, const int w)
 {
-    double rn[NL]; /* remaining squared norms of the rows, for the pivot choice */
     int i, j, l;
     for (i = 0; i < p; ++i) {
         HPFC_UNROLL
         for (j = 0; j < KW; ++j) K[i][j] = 0.0;
-        rn[i] = wide ? dot_w(X[i], X[i], w) : 0.0;
     }
     for (i = 0; i < p; ++i) {
         double v[NL], d = 0.0, s2;
@@ -190,10 +189,10 @@ static inline void lq_w(double X[][NL], int p, int wide, jacobi_row *K,
 /* lq at a compile-time width: X's rows have w = f (wide) or m (tall) used entries, so a
  * level with four or fewer of them (level 2 under a 3-row level 1) skips the zero tail. */
 static void lq(double X[][NL], int p, int wide, jacobi_row *K, double *beta,
-               double *r, int w)
+               double *r, double *rn, int w)
 {
-    if (w <= 4) lq_w(X, p, wide, K, beta, r, 4);
-    else lq_w(X, p, wide, K, beta, r, NL);
+    if (w <= 4) lq_w(X, p, wide, K, beta, r, rn, 4);
+    else lq_w(X, p, wide, K, beta, r, rn, NL);
 }
 
 /* The singular values of T = K' (p x p, rows of K zero beyond p): Jacobi sweeps on
@@ -334,9 +333,9 @@ static inline int full_rank_certain_w(const jacobi_row *K, int p, double fc, dou
     for (j = 0; j < p; ++j) {
         col[j] = inv[j];
         wf += inv[j] * inv[j];
-        for (i = j + 1; i < p; ++i) {
+            for (i = j + 1; i < p; ++i) {
             double t = 0.0;
-            for (l = j; l < i; ++l) t += (tall ? K[i][l] : K[l][i]) * col[l];
+                    for (l = j; l < i; ++l) t += (tall ? K[i][l] : K[l][i]) * col[l];
             col[i] = -t * inv[i];
             wf += col[i] * col[i];
         }
@@ -401,6 +400,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     jacobi_row K[NJ];               /* rows of the Jacobi problem, K = T' before the sweeps */
     double loc[NJ + 1][NL];         /* dq and the new free directions, free coordinates */
     double beta[NL], r[NL], sv[NJ], qp[NJ], dq[NJ];
+    double rn[NL];                  /* squared norms of X's rows: the pivot choice (wide) */
     const double *qv;
     double fc, scale, unscale, lam2 = 0.0;
     hpfc_pinv_tol sure;             /* the fast path's bound: above atol and damp->eps */
@@ -465,7 +465,10 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
             for (l = 0; l < f; ++l) X[l][i] = c[l];
     }
     fc = 0.0;
-    for (i = 0; i < p; ++i) fc += dot_w(X[i], X[i], NL);
+    for (i = 0; i < p; ++i) {
+        rn[i] = dot_w(X[i], X[i], NL);
+        fc += rn[i];
+    }
     /* An exact power-of-two scaling (no rounding) when the entries are far from 1, so
      * that squared norms neither overflow nor underflow whatever the units of A. */
     scale = unscale = 1.0;
@@ -486,10 +489,11 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         fc = 0.0;
         for (i = 0; i < p; ++i) {
             for (l = 0; l < NL; ++l) X[i][l] *= scale;
-            fc += dot_w(X[i], X[i], NL);
+            rn[i] = dot_w(X[i], X[i], NL);
+            fc += rn[i];
         }
     }
-    lq(X, p, wide, K, beta, r, wide ? f : m);
+    lq(X, p, wide, K, beta, r, rn, wide ? f : m);
 
     /* t = r (wide) or the first p entries of P' r (tall), kept in r */
     if (!wide) {
