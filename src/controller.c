@@ -688,13 +688,15 @@ HPFC_INLINE hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *
     st = level1_solve(c, b1, keep, &w->ns, qdd, out, n);
     if (st == HPFC_E_RANK_LOSS) out->rows1 = rows1; /* the level as it was asked */
     if (st != HPFC_OK) return st;
-    out->res[0] = residual(&w->A1, b1, qdd, n);
 
     /* Lines 11-12: level 2's rows, the same with or without the judged rows */
     rows2 = level2_task(c, in, dref, ddref, out, &w->A, w->b, n);
     if (!(hpfc_finite_acc(hpfc_finite_acc(0.0, out->err, 6), w->b, rows2) == 0.0))
         return HPFC_E_RANGE;
-    if (keep == rows1) return levels23(c, in, &w->ns, qdd, share, out, n);
+    if (keep == rows1) {
+        out->res[0] = residual(&w->A1, b1, qdd, n);
+        return levels23(c, in, &w->ns, qdd, share, out, n);
+    }
 
     w->ns1 = w->ns;
     for (j = 0; j < n; ++j) w->qdd1[j] = qdd[j];
@@ -702,6 +704,9 @@ HPFC_INLINE hpfc_status solve_stage(hpfc_ctrl *c, const hpfc_input *in, double *
     if (st != HPFC_OK) return st;
     for (r = keep; r < rows1; ++r) met &= row_dot(&w->A1, r, qdd, n) <= b1[r];
     if (met) {
+        /* level 1's residual without the released rows (A1.rows = keep), from its own
+         * command: only now is it known to be the period's */
+        out->res[0] = residual(&w->A1, b1, w->qdd1, n);
         for (r = keep; r < rows1; ++r)
             for (j = 0; j < n; ++j)
                 if (w->A1.a[r][j] != 0.0) out->jl_mask &= ~(1u << j);
