@@ -171,6 +171,28 @@ HPFC_INLINE int jacobi_pair(jacobi_row *K, double *nrm, double *ref, int a, int 
     return 1;
 }
 
+/* One cyclic sweep of jacobi_sweeps() over the p rows of K: 1 if any pair rotated. */
+HPFC_INLINE int jacobi_sweep(jacobi_row *K, double *nrm, double *ref, const int p,
+                             double zero2, const int w, const int cw)
+{
+    int i, j, rotated = 0;
+    if (p == 4 && ref == NULL) {
+        /* the round-robin order: two independent rotations at a time (the SVD keeps
+         * the cyclic order: one call site, so that its rotation is inlined) */
+        rotated |= jacobi_pair(K, nrm, ref, 0, 1, zero2, w, cw);
+        rotated |= jacobi_pair(K, nrm, ref, 2, 3, zero2, w, cw);
+        rotated |= jacobi_pair(K, nrm, ref, 0, 2, zero2, w, cw);
+        rotated |= jacobi_pair(K, nrm, ref, 1, 3, zero2, w, cw);
+        rotated |= jacobi_pair(K, nrm, ref, 0, 3, zero2, w, cw);
+        rotated |= jacobi_pair(K, nrm, ref, 1, 2, zero2, w, cw);
+    } else {
+        for (i = 0; i < p - 1; ++i)
+            for (j = i + 1; j < p; ++j)
+                rotated |= jacobi_pair(K, nrm, ref, i, j, zero2, w, cw);
+    }
+    return rotated;
+}
+
 /* One-sided Jacobi on the p rows of K: their first w entries (zero beyond the matrix)
  * are orthogonalised, the next cw entries (an accumulator, or none) are rotated along.
  * nrm[i] is the squared norm of row i's first w entries, kept up to date (ref: see
@@ -178,27 +200,11 @@ HPFC_INLINE int jacobi_pair(jacobi_row *K, double *nrm, double *ref, int a, int 
  * <= zero2 are frozen. Returns the sweeps used, or -1 if HPFC_SVD_MAX_SWEEPS did not
  * suffice. */
 HPFC_INLINE int jacobi_sweeps(jacobi_row *K, double *nrm, double *ref, const int p,
-                                double zero2, const int w, const int cw)
+                              double zero2, const int w, const int cw)
 {
-    int i, j, sweep;
-    for (sweep = 0; sweep < HPFC_SVD_MAX_SWEEPS; ++sweep) {
-        int rotated = 0;
-        if (p == 4 && ref == NULL) {
-            /* the round-robin order: two independent rotations at a time (the SVD keeps
-             * the cyclic order: one call site, so that its rotation is inlined) */
-            rotated |= jacobi_pair(K, nrm, ref, 0, 1, zero2, w, cw);
-            rotated |= jacobi_pair(K, nrm, ref, 2, 3, zero2, w, cw);
-            rotated |= jacobi_pair(K, nrm, ref, 0, 2, zero2, w, cw);
-            rotated |= jacobi_pair(K, nrm, ref, 1, 3, zero2, w, cw);
-            rotated |= jacobi_pair(K, nrm, ref, 0, 3, zero2, w, cw);
-            rotated |= jacobi_pair(K, nrm, ref, 1, 2, zero2, w, cw);
-        } else {
-            for (i = 0; i < p - 1; ++i)
-                for (j = i + 1; j < p; ++j)
-                    rotated |= jacobi_pair(K, nrm, ref, i, j, zero2, w, cw);
-        }
-        if (!rotated) return sweep + 1;
-    }
+    int sweep;
+    for (sweep = 0; sweep < HPFC_SVD_MAX_SWEEPS; ++sweep)
+        if (!jacobi_sweep(K, nrm, ref, p, zero2, w, cw)) return sweep + 1;
     return -1;
 }
 

@@ -195,13 +195,56 @@ static void lq(double X[][NL], int p, int wide, jacobi_row *K, double *beta,
     else lq_w(X, p, wide, K, beta, r, rn, NL);
 }
 
+/* A level wanted whole needs its values only to learn that it keeps every row. During
+ * its sweeps Gershgorin's discs of the rows' Gram matrix K K' (diagonal nrm, off-diagonal
+ * the rows' dot products) bound every s^2 within [min(nrm_i - R_i), max(nrm_i + R_i)],
+ * R_i = sum |<K_i, K_j>|: once the lower bound exceeds the rule's threshold the answer is
+ * known, and the remaining sweeps, which only refine values nobody reads, are skipped.
+ * slack covers the rotations' backward error and the dots' round-off (both below 1e-12
+ * ||T||_F^2 for at most HPFC_SVD_MAX_SWEEPS sweeps of 7 rows); the thresholds carry the
+ * 1e-6 margin of the condition bound, so a yes is never one the values would deny. */
+typedef struct {
+    double rtol2;   /* rtol^2 (1 + 1e-6) */
+    double floor2;  /* (atol / unscale)^2 (1 + 1e-6): atol in T's units */
+    double slack;   /* 1e-12 ||T||_F^2 */
+} gram_cert;
+
+/* 1 when the discs prove s_min^2 > max(rtol^2 s_max^2, floor2) */
+HPFC_INLINE int gram_certain(jacobi_row *K, const double *nrm, int p, const gram_cert *c,
+                             const int w)
+{
+    double R[NJ], lo = DBL_MAX, hi = 0.0;
+    int i, j, l;
+    for (i = 0; i < p; ++i) R[i] = 0.0;
+    for (i = 0; i < p - 1; ++i)
+        for (j = i + 1; j < p; ++j) {
+            double g = 0.0;
+            HPFC_UNROLL
+            for (l = 0; l < w; ++l) g += K[i][l] * K[j][l];
+            g = fabs(g);
+            R[i] += g;
+            R[j] += g;
+        }
+    for (i = 0; i < p; ++i) {
+        if (nrm[i] - R[i] < lo) lo = nrm[i] - R[i];
+        if (nrm[i] + R[i] > hi) hi = nrm[i] + R[i];
+    }
+    lo -= c->slack;
+    return lo > c->rtol2 * hi && lo > c->floor2;
+}
+
+/* Returned by small_svd when cert proved the level's full rank before the sweeps ended */
+#define SVD_CERTAIN (-2)
+
 /* The singular values of T = K' (p x p, rows of K zero beyond p): Jacobi sweeps on
  * the rows of K. Rotating the rows of T' rather than of T is Drmac and Veselic's
  * preconditioning (their Gram matrix is one LR step further towards diagonal). With
  * acc, K's rows carry the identity, permuted as they are sorted: at the end K_i =
- * [s_i y_i' | J_i] with T = Y S J, so J_i is T's right singular vector of s_i. */
-HPFC_INLINE int small_svd(jacobi_row *K, int p, double zero2, int acc, double *sv,
-                            int *perm, const int w)
+ * [s_i y_i' | J_i] with T = Y S J, so J_i is T's right singular vector of s_i. With
+ * cert (values only), SVD_CERTAIN as soon as gram_certain holds after a sweep from the
+ * second on; sv and perm are then not set. */
+HPFC_INLINE int small_svd(jacobi_row *K, int p, double zero2, int acc, const gram_cert *cert,
+                          double *sv, int *perm, const int w)
 {
     double nrm[NJ];
     int i, l, sweeps;
@@ -218,6 +261,13 @@ HPFC_INLINE int small_svd(jacobi_row *K, int p, double zero2, int acc, double *s
     if (acc) {
         jacobi_sort(K, nrm, p, 2 * w);
         sweeps = jacobi_sweeps(K, nrm, NULL, p, zero2, w, w);
+    } else if (cert != NULL) {
+        jacobi_sort(K, nrm, p, w);
+        for (sweeps = 0; sweeps < HPFC_SVD_MAX_SWEEPS; ++sweeps) {
+            if (!jacobi_sweep(K, nrm, NULL, p, zero2, w, 0)) break;
+            if (sweeps >= 1 && gram_certain(K, nrm, p, cert, w)) return SVD_CERTAIN;
+        }
+        sweeps = sweeps < HPFC_SVD_MAX_SWEEPS ? sweeps + 1 : -1;
     } else {
         jacobi_sort(K, nrm, p, w);
         sweeps = jacobi_sweeps(K, nrm, NULL, p, zero2, w, 0);
@@ -232,11 +282,11 @@ HPFC_INLINE int small_svd(jacobi_row *K, int p, double zero2, int acc, double *s
  * (level 2, which a 3-row level 1 leaves at most four free directions). Others at KW.
  * *aw receives where the accumulator starts (0 without acc). */
 #define SVD_VALUES(P) \
-    case P: return small_svd(K, P, zero2, 0, sv, perm, P)
+    case P: return small_svd(K, P, zero2, 0, cert, sv, perm, P)
 #define SVD_ACC(P) \
-    case P: *aw = P; return small_svd(K, P, zero2, 1, sv, perm, P)
-static int svd_of_rows(jacobi_row *K, int p, double zero2, int acc, double *sv,
-                       int *perm, int *aw)
+    case P: *aw = P; return small_svd(K, P, zero2, 1, NULL, sv, perm, P)
+static int svd_of_rows(jacobi_row *K, int p, double zero2, int acc, const gram_cert *cert,
+                       double *sv, int *perm, int *aw)
 {
     *aw = 0;
     if (acc) {
@@ -245,7 +295,7 @@ static int svd_of_rows(jacobi_row *K, int p, double zero2, int acc, double *sv,
         SVD_ACC(2);
         SVD_ACC(3);
         SVD_ACC(4);
-        default: *aw = KW; return small_svd(K, p, zero2, 1, sv, perm, KW);
+        default: *aw = KW; return small_svd(K, p, zero2, 1, NULL, sv, perm, KW);
         }
     }
     switch (p) {
@@ -258,7 +308,7 @@ static int svd_of_rows(jacobi_row *K, int p, double zero2, int acc, double *sv,
 #if HPFC_MAX_DOF >= 7
     SVD_VALUES(7);
 #endif
-    default: return small_svd(K, p, zero2, 0, sv, perm, KW);
+    default: return small_svd(K, p, zero2, 0, cert, sv, perm, KW);
     }
 }
 #undef SVD_VALUES
@@ -358,11 +408,12 @@ static int full_rank_certain(const jacobi_row *K, int p, double fc, double unsca
  * perm: the caller's scratch), by the value-only sweeps or, with acc, by the sweeps that
  * carry the rotations along (*aw: where they start). Returns the sweeps, or -1 if the
  * bound was reached (s then holds the best effort). */
-static int level_sv(jacobi_row *K, int p, double fc, double unscale, int acc, double *s,
-                    double *sv, int *perm, int *aw)
+static int level_sv(jacobi_row *K, int p, double fc, double unscale, int acc,
+                    const gram_cert *cert, double *s, double *sv, int *perm, int *aw)
 {
     int i;
-    const int sweeps = svd_of_rows(K, p, jacobi_zero2(fc), acc, sv, perm, aw);
+    const int sweeps = svd_of_rows(K, p, jacobi_zero2(fc), acc, cert, sv, perm, aw);
+    if (sweeps == SVD_CERTAIN) return sweeps;
     for (i = 0; i < p; ++i) s[i] = sv[perm[i]] * unscale;
     return sweeps;
 }
@@ -381,7 +432,7 @@ int hpfc_level_values(const hpfc_level_factor *fac, double s[HPFC_MAT_MAX])
     for (i = 0; i < p; ++i)
         for (l = 0; l < KW; ++l) K[i][l] = l < p ? fac->K[i][l] : 0.0;
     /* the level's own sweeps on the same rows: the same values to the last bit */
-    if (level_sv(K, p, fac->fc, fac->unscale, fac->acc != 0, s, sv, perm, &aw) < 0) {
+    if (level_sv(K, p, fac->fc, fac->unscale, fac->acc != 0, NULL, s, sv, perm, &aw) < 0) {
         for (i = 0; i < HPFC_MAT_MAX; ++i) s[i] = 0.0;
         return -1;
     }
@@ -548,20 +599,34 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
         full_rank_certain((const jacobi_row *)K, p, fc, unscale, &sure, !wide)) {
         kept = p; /* the usual case: no singular values needed */
     } else {
-        /* the singular values of T (= those of M that can be non-zero) */
-        sweeps = level_sv(K, p, fc, unscale, acc, svd_ws->s, sv, perm, &aw);
-        svd_ws->sweeps = sweeps < 0 ? HPFC_SVD_MAX_SWEEPS : sweeps;
-        svd_ws->k = p;
-        if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
-        /* the truncation rule of hpfc_svd_rank: s_i > max(rtol s_0, atol) */
-        if (valid) {
-            double thr = tol->rtol * svd_ws->s[0];
-            if (thr < tol->atol) thr = tol->atol;
-            while (kept < p && svd_ws->s[kept] > thr) ++kept;
+        /* the singular values of T (= those of M that can be non-zero); a level wanted
+         * whole stops its sweeps once its full rank is certain */
+        gram_cert cert;
+        const int certify = only_whole && !acc && !values && valid;
+        if (certify) {
+            const double fl = tol->atol / unscale;
+            cert.rtol2 = tol->rtol * tol->rtol * (1.0 + 1e-6);
+            cert.floor2 = fl * fl * (1.0 + 1e-6);
+            cert.slack = 1e-12 * fc;
         }
-        if (damp != NULL && kept > 0 && svd_ws->s[kept - 1] < damp->eps) {
-            const double q = svd_ws->s[kept - 1] / damp->eps;
-            lam2 = damp->lambda_max * damp->lambda_max * (1.0 - q * q) * scale * scale;
+        sweeps = level_sv(K, p, fc, unscale, acc, certify ? &cert : NULL, svd_ws->s, sv, perm,
+                          &aw);
+        if (sweeps == SVD_CERTAIN) {
+            kept = p; /* svd_ws->k stays 0: the values were not finished */
+        } else {
+            svd_ws->sweeps = sweeps < 0 ? HPFC_SVD_MAX_SWEEPS : sweeps;
+            svd_ws->k = p;
+            if (sweeps < 0) return HPFC_E_NO_CONVERGENCE;
+            /* the truncation rule of hpfc_svd_rank: s_i > max(rtol s_0, atol) */
+            if (valid) {
+                double thr = tol->rtol * svd_ws->s[0];
+                if (thr < tol->atol) thr = tol->atol;
+                while (kept < p && svd_ws->s[kept] > thr) ++kept;
+            }
+            if (damp != NULL && kept > 0 && svd_ws->s[kept - 1] < damp->eps) {
+                const double q = svd_ws->s[kept - 1] / damp->eps;
+                lam2 = damp->lambda_max * damp->lambda_max * (1.0 - q * q) * scale * scale;
+            }
         }
     }
     if (only_whole && kept < m) {

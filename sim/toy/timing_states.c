@@ -542,6 +542,27 @@ int timing_classes(const hpfc_input *run, int nrun, timing_class *cls, int max, 
         }
     }
 
+    /* Every joint in its limit zone: up to four joint-limit rows, level 1 square (7 x 7),
+     * rows judged, held and released together: the costliest level 1 there is. */
+    if (WANT("jl_all")) {
+        rs = seed_of("jl_all");
+        c = new_class(cls, &n, max, "jl_all",
+                      "Sawyer near home, every joint in its limit zone: level 1 up to square",
+                      SYNTH_COUNT);
+        if (c == NULL) goto fail;
+        c->expect = TIMING_EXPECT_MIXED;
+        c->tight = 1;
+        for (j = 0; j < sawyer.n; ++j) {
+            c->lower[j] = p.q0[j] - p.jl_margin - 0.05;
+            c->upper[j] = p.q0[j] + p.jl_margin + 0.05;
+        }
+        for (i = 0; i < SYNTH_COUNT; ++i) {
+            double q[HPFC_MAX_DOF];
+            for (j = 0; j < sawyer.n; ++j) q[j] = p.q0[j] + rnd_range(&rs, -0.09, 0.09);
+            contact_input(&rs, &sawyer, &p, q, 3.0, lat_angle(i), &c->in[i]);
+        }
+    }
+
     /* Non-finite input: NaN in one joint position or one wrench component. */
     if (WANT("nonfinite")) {
         c = new_class(cls, &n, max, "nonfinite",

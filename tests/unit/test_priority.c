@@ -210,12 +210,15 @@ static void test_reported_singular_values(void **st)
  * already proves full rank) against hpfc_task_add (always the values): the same rank,
  * the same qdd and basis to the last bit, and hpfc_level_values giving the same values
  * bit for bit. The levels are graded so that the smallest singular value ratio
- * straddles the 0.01 cut-off of the paper's rule. */
+ * straddles the 0.01 cut-off of the paper's rule. HPFC_LEVEL_WHOLE, whose sweeps stop
+ * once Gershgorin's discs prove full rank: the same rank, and when whole the same qdd
+ * and basis as the level solved without the flag; the discs must decide some levels
+ * that the condition bound could not. */
 static void test_level_add_matches_task_add(void **st)
 {
     rng_state r;
     const hpfc_pinv_tol tol = {0.01, 1e-6};
-    int trial, i, certain = 0, decided = 0, near = 0, whole_refused = 0;
+    int trial, i, certain = 0, decided = 0, near = 0, whole_refused = 0, discs = 0;
     (void)st;
     rng_seed(&r, 17);
     for (trial = 0; trial < 20000; ++trial) {
@@ -244,11 +247,12 @@ static void test_level_add_matches_task_add(void **st)
             assert_int_equal(hpfc_task_add(&na, &A, b, &tol, qa, &M, &sa, &ka), HPFC_OK);
             /* HPFC_LEVEL_WHOLE: the same level, or nothing at all when it loses rank */
             {
-                hpfc_nullspace nw = nb;
-                hpfc_svd sw;
-                double qw[HPFC_MAX_DOF];
-                int kw;
+                hpfc_nullspace nw = nb, nn = nb;
+                hpfc_svd sw, sn;
+                double qw[HPFC_MAX_DOF], qn[HPFC_MAX_DOF];
+                int kw, kn;
                 memcpy(qw, qb, sizeof qw);
+                memcpy(qn, qb, sizeof qn);
                 assert_int_equal(hpfc_level_add(&nw, &A, b, &tol, qw, &sw, &kw, &fac,
                                                 HPFC_LEVEL_WHOLE), HPFC_OK);
                 assert_int_equal(kw, ka);
@@ -259,6 +263,16 @@ static void test_level_add_matches_task_add(void **st)
                         for (i = 0; i < n - nb.k; ++i)
                             assert_true(memcmp(nw.Z[i], nb.Z[i], sizeof nw.Z[i]) == 0);
                     assert_true(memcmp(qw, qb, sizeof qw) == 0);
+                } else {
+                    /* whole: what the level gives without the flag, to the last bit */
+                    assert_int_equal(hpfc_level_add(&nn, &A, b, &tol, qn, &sn, &kn, NULL, 0),
+                                     HPFC_OK);
+                    assert_int_equal(kn, kw);
+                    assert_true(memcmp(qw, qn, sizeof qw) == 0);
+                    assert_true(nw.k == nn.k && nw.form == nn.form);
+                    for (i = 0; i < n - nw.k; ++i)
+                        assert_true(memcmp(nw.Z[i], nn.Z[i], sizeof nw.Z[i]) == 0);
+                    if (sw.k == 0 && sn.k != 0) discs++; /* the discs, not the bound */
                 }
             }
             assert_int_equal(hpfc_level_add(&nb, &A, b, &tol, qb, &sb, &kb, &fac, 0), HPFC_OK);
@@ -283,9 +297,10 @@ static void test_level_add_matches_task_add(void **st)
         }
     }
     print_message("levels: %d by the condition bound, %d by their singular values, %d within "
-                  "a factor 2 of the cut-off; %d refused whole\n", certain, decided, near,
-                  whole_refused);
+                  "a factor 2 of the cut-off; %d refused whole, %d whole by the discs\n",
+                  certain, decided, near, whole_refused, discs);
     assert_true(certain > 1000 && decided > 1000 && near > 1000 && whole_refused > 1000);
+    assert_true(discs > 100);
     {
         hpfc_level_factor bad;
         double sv[HPFC_MAT_MAX];

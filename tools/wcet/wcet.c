@@ -151,7 +151,7 @@ static int verify_class(const timing_class *c, int quiet)
     int st_count[HPFC_STATUS_COUNT] = {0};
     int rows4 = 0, toggles = 0, prev_act = -1, r1min = 99, r1max = -1, r2min = 99, r2max = -1;
     int r3min = 99, r3max = -1, i, ok = 1, nok = 0, rank2_short = 0, jl_held = 0;
-    int jl_released = 0;
+    int jl_released = 0, jl_max = 0;
     hpfc_chain ch;
     const int rows2 = popcount6(c->p.track_mask);
     double ratio_min = 1e300, sv1[HPFC_MAT_MAX];
@@ -180,6 +180,7 @@ static int verify_class(const timing_class *c, int quiet)
         if (o.rank3 > r3max) r3max = o.rank3;
         if (o.rank2 < rows2) rank2_short++;
         if (o.jl_rows > 0) jl_held++;
+        if (o.jl_rows > jl_max) jl_max = o.jl_rows;
         if (released_rows(&ch, &c->p, &c->in[i], &o)) jl_released++;
         if (hpfc_output_sv(&o, 1, sv1) > 0 && sv1[0] > 0.0 &&
             sv1[o.rows1 - 1] / sv1[0] < ratio_min)
@@ -202,6 +203,10 @@ static int verify_class(const timing_class *c, int quiet)
         ok = 0;
         snprintf(why, sizeof why, "joint-limit rows held on %d and released on %d of %d steps",
                  jl_held, jl_released, nok);
+    } else if (strcmp(c->name, "jl_all") == 0 && !(jl_held > nok / 4 && jl_max >= 3)) {
+        ok = 0;
+        snprintf(why, sizeof why, "joint-limit rows held on %d of %d steps, at most %d at once",
+                 jl_held, nok, jl_max);
     } else if (strcmp(c->name, "near_sing") == 0 && (r1min != 3 || !(ratio_min > 0.01))) {
         ok = 0;
         snprintf(why, sizeof why, "level 1 rank %d, min s3/s1 %.4g", r1min, ratio_min);
