@@ -4,6 +4,7 @@
  * the other part shapes through host/shape.h. docs/sim-cvode.md gives the equations, the
  * tolerances and why, and the measured figures. */
 #include "cvode_plant.h"
+#include "cvode_servo_ls.h"
 #include "shape.h"
 
 #include <float.h>
@@ -16,7 +17,6 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #define CV_PI 3.14159265358979323846
@@ -759,27 +759,23 @@ static int cv_rhs(sunrealtype t, N_Vector y, N_Vector yd, void *ud)
     return 0;
 }
 
-/* The Newton matrix I - gamma J written directly: J = [0 I; 0 -I/tau] is constant, so
- * CVODE's saved-Jacobian copy and scale-add are skipped (they were a sixth of the work). */
+/* The Newton matrix I - gamma J: J = [0 I; 0 -I/tau] is constant, so nothing is written
+ * here; the closed-form solver (cvode_servo_ls.h) takes gamma and inverts the matrix it
+ * makes. The matrix A is CVODE's placeholder for a direct solver and stays unused. */
 static int cv_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
                      sunbooleantype *jcur, sunrealtype gamma, void *ud, N_Vector t1, N_Vector t2,
                      N_Vector t3)
 {
     cv_impl *m = (cv_impl *)ud;
-    sunindextype i, n = (sunindextype)m->n;
     (void)t;
     (void)y;
     (void)fy;
+    (void)A;
     (void)jok;
     (void)t1;
     (void)t2;
     (void)t3;
-    SUNMatZero(A);
-    for (i = 0; i < n; ++i) {
-        SM_ELEMENT_D(A, i, i) = 1.0;
-        SM_ELEMENT_D(A, i, n + i) = -gamma;
-        SM_ELEMENT_D(A, n + i, n + i) = 1.0 + gamma / m->scene.servo_tau;
-    }
+    sim_cvode_servo_ls_gamma(m->LS, gamma);
     *jcur = SUNTRUE;
     return 0;
 }
@@ -1199,7 +1195,7 @@ int sim_plant_cvode_create(sim_plant *p, const sim_scene *scene, const hpfc_chai
     if (ok) ok = CVodeSVtolerances(m->mem, CV_RTOL, m->atol) == CV_SUCCESS;
     if (ok) ok = CVodeSetUserData(m->mem, m) == CV_SUCCESS;
     if (ok) ok = (m->A = SUNDenseMatrix(N, N, m->ctx)) != NULL;
-    if (ok) ok = (m->LS = SUNLinSol_Dense(m->y, m->A, m->ctx)) != NULL;
+    if (ok) ok = (m->LS = sim_cvode_servo_ls(m->n, m->scene.servo_tau, m->ctx)) != NULL;
     if (ok) ok = CVodeSetLinearSolver(m->mem, m->LS, m->A) == CV_SUCCESS;
     if (ok) ok = CVodeSetLinSysFn(m->mem, cv_linsys) == CV_SUCCESS;
     if (ok) ok = CVodeSetMaxNumSteps(m->mem, 20000L) == CV_SUCCESS;
