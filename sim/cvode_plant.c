@@ -297,6 +297,24 @@ static void support_of(ccd_support_fn f, const void *obj, const double u[3], dou
     out[2] = v.v[2];
 }
 
+/* 1 when the tool point y lies in the box at least depth - 1e-13 m from each of its face
+ * planes. The ball of that radius about y is then in the box, so the Minkowski
+ * difference box - tool holds the ball of that radius about the origin: overlap_along(u)
+ * >= depth - 1e-13 m for every unit u (rounding adds under 1e-14 m). No direction,
+ * libccd's included, can then beat the best face axis by the 1e-12 m an edge contact
+ * needs in collide. */
+static int deep_inside(const box_geo *bx, const double y[3], double depth)
+{
+    int i;
+    if (!point_in_box(bx, y)) return 0;
+    for (i = 0; i < 3; ++i) {
+        double l = (y[0] - bx->c[0]) * bx->R[0][i] + (y[1] - bx->c[1]) * bx->R[1][i]
+                   + (y[2] - bx->c[2]) * bx->R[2][i];
+        if (bx->e[i] - fabs(l) < depth - 1e-13) return 0;
+    }
+    return 1;
+}
+
 typedef struct {
     int touching;
     int from_ccd;       /* the normal and point are libccd's */
@@ -320,7 +338,7 @@ typedef struct {
  * the change of the intersection verdict, where CVODE then locates the jump. */
 static void collide(cv_impl *m, const box_geo *bx, const cyl_geo *cy, collision *res)
 {
-    double best = 1e300, ub[3] = {0, 0, 0}, u[3], o, dn[3], ps[3];
+    double best = 1e300, ub[3] = {0, 0, 0}, u[3], o, dn[3], ps[3], yt[3], mu[3];
     int i, s, ccd_hit;
     memset(res, 0, sizeof *res);
     /* separating-axis candidates: +-box axes, +-tool axis */
@@ -340,7 +358,16 @@ static void collide(cv_impl *m, const box_geo *bx, const cyl_geo *cy, collision 
         res->g = -best;
         return;
     }
-    ccd_hit = mpr(m, bx, cy, dn, ps);
+    for (i = 0; i < 3; ++i) mu[i] = -ub[i];
+    support_of(cyl_support, cy, mu, yt);   /* deepest tool point into the box */
+    if (deep_inside(bx, yt, best)) {
+        /* the tool sits deep in the box (a face pressed into a face): libccd's answer
+         * could not make an edge contact, and the witness yt says touching, so the
+         * outcome is the one below with or without it; the query is skipped */
+        ccd_hit = 0;
+    } else {
+        ccd_hit = mpr(m, bx, cy, dn, ps);
+    }
     if (ccd_hit && norm3(dn) > 0.5) {
         double om = overlap_along(bx, cy, dn);
         if (om < best - 1e-12) {
@@ -357,9 +384,7 @@ static void collide(cv_impl *m, const box_geo *bx, const cyl_geo *cy, collision 
         }
     }
     {
-        double yt[3], xb[3], mu[3];
-        for (i = 0; i < 3; ++i) mu[i] = -ub[i];
-        support_of(cyl_support, cy, mu, yt);   /* deepest tool point into the box */
+        double xb[3];
         support_of(box_support, bx, ub, xb);   /* deepest box point into the tool */
         if (ccd_hit || point_in_box(bx, yt) || point_in_cyl(cy, xb)) {
             res->touching = 1;

@@ -1,8 +1,9 @@
 /* Tests of the SUNDIALS CVODE compliant-contact plant against closed-form answers: the
  * servo lag (with and without the disturbance), the contact force and the sensor load,
  * the tilt torque, the elastic bed under partial contact, friction, damping, an edge
- * contact against a brute-force oracle, and the times CVODE's root finding gives to
- * contact onsets and losses. Figures are printed (docs/sim-cvode.md quotes them). */
+ * contact and a face contact (made without libccd) against a brute-force oracle, and the
+ * times CVODE's root finding gives to contact onsets and losses. Figures are printed
+ * (docs/sim-cvode.md quotes them). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -771,6 +772,11 @@ static void test_edge_contact(void **st)
                   c.normal[1], c.normal[2], dir[0], dir[1], dir[2], c.from_ccd);
     assert_int_equal(c.touching, 1);
     assert_int_equal(c.from_ccd, 1);
+    {
+        sim_cvode_info in;
+        assert_int_equal(sim_plant_cvode_info(&p, &in), 0);
+        assert_true(in.ccd_calls > 0);
+    }
     assert_true(c.depth >= pd - 1e-12);
     assert_true(c.depth - pd < 0.01 * pd);
     /* both are the way to move the tool out of the box */
@@ -788,6 +794,56 @@ static void test_edge_contact(void **st)
     assert_int_equal(c.touching, 0);
     assert_true(c.gap <= pd + 1e-12);
     assert_true(c.gap > 0.95 * pd);
+    p.destroy(&p);
+}
+
+static void test_face_contact_no_libccd(void **st)
+{
+    /* the tool face 2 mm into the default target's top face, as in test_contact_depth:
+     * the deepest tool point lies deep in the box, so the face axis is the penetration
+     * depth (the brute-force minimum of the overlap over the sphere, to 1e-9 m) and no
+     * libccd query is made, at creation or in any root evaluation (docs/sim-cvode.md,
+     * "What the plant does", step 2) */
+    hpfc_chain ch;
+    hpfc_pose tcp, T;
+    sim_scene sc;
+    sim_plant p;
+    sim_cvode_contact c;
+    sim_cvode_info in;
+    pair_geo g;
+    hpfc_kin k;
+    sim_plant_state s;
+    double dir[3], pd;
+    int i, j;
+    (void)st;
+    sawyer(&ch, &tcp);
+    sim_scene_default(&sc, &tcp);
+    sc.target.center[2] += 0.002;
+    make(&p, &sc, &ch);
+    run(&p, ZERO7, 10);
+    assert_int_equal(p.read(&p, &s), 0);
+    assert_int_equal(sim_plant_cvode_contact(&p, 0, &c), 0);
+    assert_int_equal(sim_plant_cvode_info(&p, &in), 0);
+    assert_int_equal(hpfc_kin_eval(&ch, s.q, &k), HPFC_OK);
+    sim_body_pose(&sc.target, s.t, &T, NULL);
+    for (i = 0; i < 3; ++i) {
+        g.bc[i] = T.p[i];
+        g.be[i] = 0.5 * sc.target.size[i];
+        g.ta[i] = k.tcp.R[i][2];
+        g.tc[i] = k.tcp.p[i] - 0.5 * sc.tool_length * g.ta[i];
+        for (j = 0; j < 3; ++j) g.bR[i][j] = T.R[i][j];
+    }
+    g.r = sc.tool_radius;
+    g.h = 0.5 * sc.tool_length;
+    pd = min_overlap(&g, dir);
+    print_message("face contact: depth %.9f mm vs brute force %.9f mm, %ld libccd queries in "
+                  "%ld root evaluations\n", c.depth * 1e3, pd * 1e3, in.ccd_calls, in.g_evals);
+    assert_int_equal(c.touching, 1);
+    assert_int_equal(c.from_ccd, 0);
+    assert_true(c.depth >= pd - 1e-12);
+    assert_true(c.depth - pd < 1e-9);
+    assert_true(in.g_evals > 0);
+    assert_int_equal(in.ccd_calls, 0);
     p.destroy(&p);
 }
 
@@ -878,6 +934,7 @@ int main(void)
         cmocka_unit_test(test_obstacle_moves_in),
         cmocka_unit_test(test_face_damping),
         cmocka_unit_test(test_edge_contact),
+        cmocka_unit_test(test_face_contact_no_libccd),
         cmocka_unit_test(test_nan_command),
         cmocka_unit_test(test_deterministic),
     };
