@@ -4,6 +4,7 @@
  * the other part shapes through host/shape.h. docs/sim-cvode.md gives the equations, the
  * tolerances and why, and the measured figures. */
 #include "cvode_plant.h"
+#include "cvode_nvector.h"
 #include "cvode_servo_ls.h"
 #include "shape.h"
 
@@ -1204,6 +1205,8 @@ int sim_plant_cvode_create(sim_plant *p, const sim_scene *scene, const hpfc_chai
     ok = SUNContext_Create(NULL, &m->ctx) == 0;
     if (ok) ok = (m->y = N_VNew_Serial(N, m->ctx)) != NULL;
     if (ok) ok = (m->atol = N_VNew_Serial(N, m->ctx)) != NULL;
+    /* the library's vector arithmetic, optimised; CVODE's vectors are clones of these */
+    if (ok) ok = sim_cvode_nvector_ops(m->y) == 0 && sim_cvode_nvector_ops(m->atol) == 0;
     if (ok) {
         Y = N_VGetArrayPointer(m->y);
         AT = N_VGetArrayPointer(m->atol);
