@@ -73,6 +73,10 @@ typedef struct {
     int in_contact[SIM_CVODE_MAX_BODIES];   /* sign of the root function */
     int need_reinit;
     double maxstep;
+    /* A body without keyframes never moves (host/scene.c: its offset is zero whatever t),
+     * so its pose is taken once from sim_body_pose at creation: the same values. */
+    int still[SIM_CVODE_MAX_BODIES];
+    hpfc_pose still_pose[SIM_CVODE_MAX_BODIES];
     ccd_t ccd;
     ccd_t ccd_convex;   /* a cylinder or sphere part (a cyl_geo) against the tool */
     SUNContext ctx;
@@ -202,7 +206,12 @@ static void body_geo(const cv_impl *m, int j, double t, const cyl_geo *cy, box_g
     hpfc_pose T;
     double l[3];
     int i;
-    sim_body_pose(b, t, &T, twist);
+    if (m->still[j]) {
+        T = m->still_pose[j];
+        for (i = 0; i < 6; ++i) twist[i] = 0.0;
+    } else {
+        sim_body_pose(b, t, &T, twist);
+    }
     for (i = 0; i < 3; ++i) {
         bx->c[i] = T.p[i];
         bx->R[i][0] = T.R[i][0];
@@ -1186,6 +1195,11 @@ int sim_plant_cvode_create(sim_plant *p, const sim_scene *scene, const hpfc_chai
         }
     }
     m->info.t_last_onset = m->info.t_last_loss = -1e300;
+    for (j = 0; j < m->nb; ++j) {
+        double tw[6];
+        m->still[j] = body_of(m, j)->motion.nkeys == 0;
+        if (m->still[j]) sim_body_pose(body_of(m, j), 0.0, &m->still_pose[j], tw);
+    }
     CCD_INIT(&m->ccd);
     m->ccd.support1 = box_support;
     m->ccd.support2 = cyl_support;
