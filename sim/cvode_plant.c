@@ -63,6 +63,18 @@ typedef struct {
     double r, h, margin;
 } cyl_geo;
 
+/* The contact geometry of one body (collide). */
+typedef struct {
+    int touching;
+    int from_ccd;       /* the normal and point are libccd's */
+    double g;           /* root function value */
+    double depth;
+    double n[3];        /* out of the body, towards the tool */
+    double pos[3];
+    int face_plane;     /* a part shape's face contact: against the tangent plane n.x = plane_h */
+    double plane_h;
+} collision;
+
 typedef struct {
     sim_scene scene;
     hpfc_chain chain;
@@ -77,6 +89,15 @@ typedef struct {
      * so its pose is taken once from sim_body_pose at creation: the same values. */
     int still[SIM_CVODE_MAX_BODIES];
     hpfc_pose still_pose[SIM_CVODE_MAX_BODIES];
+    /* The last root evaluation's geometry, keyed on its time and tool pose: read() at the
+     * end of a step almost always asks for the same state, and the geometry is a function
+     * of just these, so it is reused when both are equal to the bit. */
+    double memo_t;
+    hpfc_pose memo_tcp;
+    int memo_ok[SIM_CVODE_MAX_BODIES];
+    box_geo memo_bx[SIM_CVODE_MAX_BODIES];
+    double memo_tw[SIM_CVODE_MAX_BODIES][6];
+    collision memo_col[SIM_CVODE_MAX_BODIES];
     ccd_t ccd;
     ccd_t ccd_convex;   /* a cylinder or sphere part (a cyl_geo) against the tool */
     SUNContext ctx;
@@ -324,17 +345,6 @@ static int deep_inside(const box_geo *bx, const double y[3], double depth)
     }
     return 1;
 }
-
-typedef struct {
-    int touching;
-    int from_ccd;       /* the normal and point are libccd's */
-    double g;           /* root function value */
-    double depth;
-    double n[3];        /* out of the body, towards the tool */
-    double pos[3];
-    int face_plane;     /* a part shape's face contact: against the tangent plane n.x = plane_h */
-    double plane_h;
-} collision;
 
 /* Contact geometry of the tool with a box.
  * libccd's MPR is reliable on edges and corners but not when two flat faces are
@@ -647,8 +657,14 @@ static void eval_contact(cv_impl *m, int j, const hpfc_kin *k, const double *qd,
     if (!sim_body_present(b, m->t)) return;
     c->present = 1;
     tool_geo(m, &k->tcp, &cy);
-    body_geo(m, j, m->t, &cy, &bx, tw);
-    collide_body(m, j, &bx, &cy, &col);
+    if (m->memo_ok[j] && m->memo_t == m->t && memcmp(&m->memo_tcp, &k->tcp, sizeof k->tcp) == 0) {
+        bx = m->memo_bx[j];
+        for (i = 0; i < 6; ++i) tw[i] = m->memo_tw[j][i];
+        col = m->memo_col[j];
+    } else {
+        body_geo(m, j, m->t, &cy, &bx, tw);
+        collide_body(m, j, &bx, &cy, &col);
+    }
     c->gap = col.g;
     if (!col.touching) return;
     c->touching = 1;
@@ -820,21 +836,22 @@ static int cv_roots(sunrealtype t, N_Vector y, sunrealtype *gout, void *ud)
     cv_impl *m = (cv_impl *)ud;
     hpfc_pose tcp;
     cyl_geo cy;
-    box_geo bx;
-    collision col;
-    double tw[6];
     int j;
     m->info.g_evals++;
+    for (j = 0; j < m->nb; ++j) m->memo_ok[j] = 0;
     if (hpfc_kin_fk(&m->chain, N_VGetArrayPointer(y), &tcp) != HPFC_OK) return -1;
     tool_geo(m, &tcp, &cy);
+    m->memo_t = t;
+    m->memo_tcp = tcp;
     for (j = 0; j < m->nb; ++j) {
         if (!m->seg_present[j]) {
             gout[j] = 1.0;
             continue;
         }
-        body_geo(m, j, t, &cy, &bx, tw);
-        collide_body(m, j, &bx, &cy, &col);
-        gout[j] = col.g;
+        body_geo(m, j, t, &cy, &m->memo_bx[j], m->memo_tw[j]);
+        collide_body(m, j, &m->memo_bx[j], &cy, &m->memo_col[j]);
+        m->memo_ok[j] = 1;
+        gout[j] = m->memo_col[j].g;
     }
     return 0;
 }
