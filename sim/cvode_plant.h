@@ -22,7 +22,7 @@ typedef struct {
     long steps;                              /**< CVODE internal steps */
     long rhs_evals;                          /**< right-hand side evaluations */
     long g_evals;                            /**< root-function evaluations */
-    long ccd_calls;                          /**< ccdMPRPenetration calls */
+    long ccd_calls;                          /**< ccdMPRPenetration calls made */
 } sim_cvode_info;
 
 /** Contact of the tool with one body at the plant's current state. Base frame, SI. */
