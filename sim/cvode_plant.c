@@ -4,6 +4,8 @@
  * the other part shapes through host/shape.h. docs/sim-cvode.md gives the equations, the
  * tolerances and why, and the measured figures. */
 #include "cvode_plant.h"
+#include "cvode_nvector.h"
+#include "cvode_servo_ls.h"
 #include "shape.h"
 
 #include <float.h>
@@ -16,7 +18,6 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #define CV_PI 3.14159265358979323846
@@ -62,6 +63,18 @@ typedef struct {
     double r, h, margin;
 } cyl_geo;
 
+/* The contact geometry of one body (collide). */
+typedef struct {
+    int touching;
+    int from_ccd;       /* the normal and point are libccd's */
+    double g;           /* root function value */
+    double depth;
+    double n[3];        /* out of the body, towards the tool */
+    double pos[3];
+    int face_plane;     /* a part shape's face contact: against the tangent plane n.x = plane_h */
+    double plane_h;
+} collision;
+
 typedef struct {
     sim_scene scene;
     hpfc_chain chain;
@@ -72,6 +85,19 @@ typedef struct {
     int in_contact[SIM_CVODE_MAX_BODIES];   /* sign of the root function */
     int need_reinit;
     double maxstep;
+    /* A body without keyframes never moves (host/scene.c: its offset is zero whatever t),
+     * so its pose is taken once from sim_body_pose at creation: the same values. */
+    int still[SIM_CVODE_MAX_BODIES];
+    hpfc_pose still_pose[SIM_CVODE_MAX_BODIES];
+    /* The last root evaluation's geometry, keyed on its time and tool pose: read() at the
+     * end of a step almost always asks for the same state, and the geometry is a function
+     * of just these, so it is reused when both are equal to the bit. */
+    double memo_t;
+    hpfc_pose memo_tcp;
+    int memo_ok[SIM_CVODE_MAX_BODIES];
+    box_geo memo_bx[SIM_CVODE_MAX_BODIES];
+    double memo_tw[SIM_CVODE_MAX_BODIES][6];
+    collision memo_col[SIM_CVODE_MAX_BODIES];
     ccd_t ccd;
     ccd_t ccd_convex;   /* a cylinder or sphere part (a cyl_geo) against the tool */
     SUNContext ctx;
@@ -201,7 +227,12 @@ static void body_geo(const cv_impl *m, int j, double t, const cyl_geo *cy, box_g
     hpfc_pose T;
     double l[3];
     int i;
-    sim_body_pose(b, t, &T, twist);
+    if (m->still[j]) {
+        T = m->still_pose[j];
+        for (i = 0; i < 6; ++i) twist[i] = 0.0;
+    } else {
+        sim_body_pose(b, t, &T, twist);
+    }
     for (i = 0; i < 3; ++i) {
         bx->c[i] = T.p[i];
         bx->R[i][0] = T.R[i][0];
@@ -297,16 +328,23 @@ static void support_of(ccd_support_fn f, const void *obj, const double u[3], dou
     out[2] = v.v[2];
 }
 
-typedef struct {
-    int touching;
-    int from_ccd;       /* the normal and point are libccd's */
-    double g;           /* root function value */
-    double depth;
-    double n[3];        /* out of the body, towards the tool */
-    double pos[3];
-    int face_plane;     /* a part shape's face contact: against the tangent plane n.x = plane_h */
-    double plane_h;
-} collision;
+/* 1 when the tool point y lies in the box at least depth - 1e-13 m from each of its face
+ * planes. The ball of that radius about y is then in the box, so the Minkowski
+ * difference box - tool holds the ball of that radius about the origin: overlap_along(u)
+ * >= depth - 1e-13 m for every unit u (rounding adds under 1e-14 m). No direction,
+ * libccd's included, can then beat the best face axis by the 1e-12 m an edge contact
+ * needs in collide. */
+static int deep_inside(const box_geo *bx, const double y[3], double depth)
+{
+    int i;
+    if (!point_in_box(bx, y)) return 0;
+    for (i = 0; i < 3; ++i) {
+        double l = (y[0] - bx->c[0]) * bx->R[0][i] + (y[1] - bx->c[1]) * bx->R[1][i]
+                   + (y[2] - bx->c[2]) * bx->R[2][i];
+        if (bx->e[i] - fabs(l) < depth - 1e-13) return 0;
+    }
+    return 1;
+}
 
 /* Contact geometry of the tool with a box.
  * libccd's MPR is reliable on edges and corners but not when two flat faces are
@@ -320,7 +358,7 @@ typedef struct {
  * the change of the intersection verdict, where CVODE then locates the jump. */
 static void collide(cv_impl *m, const box_geo *bx, const cyl_geo *cy, collision *res)
 {
-    double best = 1e300, ub[3] = {0, 0, 0}, u[3], o, dn[3], ps[3];
+    double best = 1e300, ub[3] = {0, 0, 0}, u[3], o, dn[3], ps[3], yt[3], mu[3];
     int i, s, ccd_hit;
     memset(res, 0, sizeof *res);
     /* separating-axis candidates: +-box axes, +-tool axis */
@@ -340,7 +378,16 @@ static void collide(cv_impl *m, const box_geo *bx, const cyl_geo *cy, collision 
         res->g = -best;
         return;
     }
-    ccd_hit = mpr(m, bx, cy, dn, ps);
+    for (i = 0; i < 3; ++i) mu[i] = -ub[i];
+    support_of(cyl_support, cy, mu, yt);   /* deepest tool point into the box */
+    if (deep_inside(bx, yt, best)) {
+        /* the tool sits deep in the box (a face pressed into a face): libccd's answer
+         * could not make an edge contact, and the witness yt says touching, so the
+         * outcome is the one below with or without it; the query is skipped */
+        ccd_hit = 0;
+    } else {
+        ccd_hit = mpr(m, bx, cy, dn, ps);
+    }
     if (ccd_hit && norm3(dn) > 0.5) {
         double om = overlap_along(bx, cy, dn);
         if (om < best - 1e-12) {
@@ -357,9 +404,7 @@ static void collide(cv_impl *m, const box_geo *bx, const cyl_geo *cy, collision 
         }
     }
     {
-        double yt[3], xb[3], mu[3];
-        for (i = 0; i < 3; ++i) mu[i] = -ub[i];
-        support_of(cyl_support, cy, mu, yt);   /* deepest tool point into the box */
+        double xb[3];
         support_of(box_support, bx, ub, xb);   /* deepest box point into the tool */
         if (ccd_hit || point_in_box(bx, yt) || point_in_cyl(cy, xb)) {
             res->touching = 1;
@@ -612,8 +657,14 @@ static void eval_contact(cv_impl *m, int j, const hpfc_kin *k, const double *qd,
     if (!sim_body_present(b, m->t)) return;
     c->present = 1;
     tool_geo(m, &k->tcp, &cy);
-    body_geo(m, j, m->t, &cy, &bx, tw);
-    collide_body(m, j, &bx, &cy, &col);
+    if (m->memo_ok[j] && m->memo_t == m->t && memcmp(&m->memo_tcp, &k->tcp, sizeof k->tcp) == 0) {
+        bx = m->memo_bx[j];
+        for (i = 0; i < 6; ++i) tw[i] = m->memo_tw[j][i];
+        col = m->memo_col[j];
+    } else {
+        body_geo(m, j, m->t, &cy, &bx, tw);
+        collide_body(m, j, &bx, &cy, &col);
+    }
     c->gap = col.g;
     if (!col.touching) return;
     c->touching = 1;
@@ -759,27 +810,23 @@ static int cv_rhs(sunrealtype t, N_Vector y, N_Vector yd, void *ud)
     return 0;
 }
 
-/* The Newton matrix I - gamma J written directly: J = [0 I; 0 -I/tau] is constant, so
- * CVODE's saved-Jacobian copy and scale-add are skipped (they were a sixth of the work). */
+/* The Newton matrix I - gamma J: J = [0 I; 0 -I/tau] is constant, so nothing is written
+ * here; the closed-form solver (cvode_servo_ls.h) takes gamma and inverts the matrix it
+ * makes. The matrix A is CVODE's placeholder for a direct solver and stays unused. */
 static int cv_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
                      sunbooleantype *jcur, sunrealtype gamma, void *ud, N_Vector t1, N_Vector t2,
                      N_Vector t3)
 {
     cv_impl *m = (cv_impl *)ud;
-    sunindextype i, n = (sunindextype)m->n;
     (void)t;
     (void)y;
     (void)fy;
+    (void)A;
     (void)jok;
     (void)t1;
     (void)t2;
     (void)t3;
-    SUNMatZero(A);
-    for (i = 0; i < n; ++i) {
-        SM_ELEMENT_D(A, i, i) = 1.0;
-        SM_ELEMENT_D(A, i, n + i) = -gamma;
-        SM_ELEMENT_D(A, n + i, n + i) = 1.0 + gamma / m->scene.servo_tau;
-    }
+    sim_cvode_servo_ls_gamma(m->LS, gamma);
     *jcur = SUNTRUE;
     return 0;
 }
@@ -789,21 +836,22 @@ static int cv_roots(sunrealtype t, N_Vector y, sunrealtype *gout, void *ud)
     cv_impl *m = (cv_impl *)ud;
     hpfc_pose tcp;
     cyl_geo cy;
-    box_geo bx;
-    collision col;
-    double tw[6];
     int j;
     m->info.g_evals++;
+    for (j = 0; j < m->nb; ++j) m->memo_ok[j] = 0;
     if (hpfc_kin_fk(&m->chain, N_VGetArrayPointer(y), &tcp) != HPFC_OK) return -1;
     tool_geo(m, &tcp, &cy);
+    m->memo_t = t;
+    m->memo_tcp = tcp;
     for (j = 0; j < m->nb; ++j) {
         if (!m->seg_present[j]) {
             gout[j] = 1.0;
             continue;
         }
-        body_geo(m, j, t, &cy, &bx, tw);
-        collide_body(m, j, &bx, &cy, &col);
-        gout[j] = col.g;
+        body_geo(m, j, t, &cy, &m->memo_bx[j], m->memo_tw[j]);
+        collide_body(m, j, &m->memo_bx[j], &cy, &m->memo_col[j]);
+        m->memo_ok[j] = 1;
+        gout[j] = m->memo_col[j].g;
     }
     return 0;
 }
@@ -1164,6 +1212,11 @@ int sim_plant_cvode_create(sim_plant *p, const sim_scene *scene, const hpfc_chai
         }
     }
     m->info.t_last_onset = m->info.t_last_loss = -1e300;
+    for (j = 0; j < m->nb; ++j) {
+        double tw[6];
+        m->still[j] = body_of(m, j)->motion.nkeys == 0;
+        if (m->still[j]) sim_body_pose(body_of(m, j), 0.0, &m->still_pose[j], tw);
+    }
     CCD_INIT(&m->ccd);
     m->ccd.support1 = box_support;
     m->ccd.support2 = cyl_support;
@@ -1183,6 +1236,8 @@ int sim_plant_cvode_create(sim_plant *p, const sim_scene *scene, const hpfc_chai
     ok = SUNContext_Create(NULL, &m->ctx) == 0;
     if (ok) ok = (m->y = N_VNew_Serial(N, m->ctx)) != NULL;
     if (ok) ok = (m->atol = N_VNew_Serial(N, m->ctx)) != NULL;
+    /* the library's vector arithmetic, optimised; CVODE's vectors are clones of these */
+    if (ok) ok = sim_cvode_nvector_ops(m->y) == 0 && sim_cvode_nvector_ops(m->atol) == 0;
     if (ok) {
         Y = N_VGetArrayPointer(m->y);
         AT = N_VGetArrayPointer(m->atol);
@@ -1199,7 +1254,7 @@ int sim_plant_cvode_create(sim_plant *p, const sim_scene *scene, const hpfc_chai
     if (ok) ok = CVodeSVtolerances(m->mem, CV_RTOL, m->atol) == CV_SUCCESS;
     if (ok) ok = CVodeSetUserData(m->mem, m) == CV_SUCCESS;
     if (ok) ok = (m->A = SUNDenseMatrix(N, N, m->ctx)) != NULL;
-    if (ok) ok = (m->LS = SUNLinSol_Dense(m->y, m->A, m->ctx)) != NULL;
+    if (ok) ok = (m->LS = sim_cvode_servo_ls(m->n, m->scene.servo_tau, m->ctx)) != NULL;
     if (ok) ok = CVodeSetLinearSolver(m->mem, m->LS, m->A) == CV_SUCCESS;
     if (ok) ok = CVodeSetLinSysFn(m->mem, cv_linsys) == CV_SUCCESS;
     if (ok) ok = CVodeSetMaxNumSteps(m->mem, 20000L) == CV_SUCCESS;
