@@ -175,7 +175,7 @@ HPFC_INLINE int jacobi_pair(jacobi_row *K, double *nrm, double *ref, int a, int 
 HPFC_INLINE int jacobi_sweep(jacobi_row *K, double *nrm, double *ref, const int p,
                              double zero2, const int w, const int cw)
 {
-    int i, j, rotated = 0;
+    int rotated = 0;
     if (p == 4 && ref == NULL) {
         /* the round-robin order: two independent rotations at a time (the SVD keeps
          * the cyclic order: one call site, so that its rotation is inlined) */
@@ -186,6 +186,7 @@ HPFC_INLINE int jacobi_sweep(jacobi_row *K, double *nrm, double *ref, const int 
         rotated |= jacobi_pair(K, nrm, ref, 0, 3, zero2, w, cw);
         rotated |= jacobi_pair(K, nrm, ref, 1, 2, zero2, w, cw);
     } else {
+        int i, j;
         for (i = 0; i < p - 1; ++i)
             for (j = i + 1; j < p; ++j)
                 rotated |= jacobi_pair(K, nrm, ref, i, j, zero2, w, cw);

@@ -456,7 +456,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
     double fc, scale, unscale, lam2 = 0.0;
     hpfc_pinv_tol sure;             /* the fast path's bound: above atol and damp->eps */
     int perm[NJ];
-    int i, j, l, m, n, k, f, p, wide, sweeps, kept, nf, valid, acc, aw = 0;
+    int i, j, l, m, n, k, f, p, wide, kept, nf, valid, acc, aw = 0;
 
     if (rank) *rank = 0;
     if (fac) fac->p = 0;
@@ -603,6 +603,7 @@ static hpfc_status level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double
          * whole stops its sweeps once its full rank is certain */
         gram_cert cert;
         const int certify = only_whole && !acc && !values && valid;
+        int sweeps;
         if (certify) {
             const double fl = tol->atol / unscale;
             cert.rtol2 = tol->rtol * tol->rtol * (1.0 + 1e-6);
