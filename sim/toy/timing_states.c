@@ -309,6 +309,30 @@ static uint64_t seed_of(const char *name)
     return h;
 }
 
+/* States near home with the limits of the joints in mask moved to 0.05 rad past their
+ * soft zones (the others the arm's own): some are beyond what level 1 can hold with
+ * those joints held (rank loss, HPFC_E_LIMIT), and they are timed as they come. */
+static void in_limit_zones(timing_class *c, uint64_t rs, const hpfc_chain *sawyer,
+                           const hpfc_params *p, unsigned mask)
+{
+    int i, j;
+    c->expect = TIMING_EXPECT_MIXED;
+    c->tight = 1;
+    for (j = 0; j < sawyer->n; ++j) {
+        c->lower[j] = sawyer->joint[j].lower;
+        c->upper[j] = sawyer->joint[j].upper;
+        if (mask & (1u << j)) {
+            c->lower[j] = p->q0[j] - p->jl_margin - 0.05;
+            c->upper[j] = p->q0[j] + p->jl_margin + 0.05;
+        }
+    }
+    for (i = 0; i < c->count; ++i) {
+        double q[HPFC_MAX_DOF];
+        for (j = 0; j < sawyer->n; ++j) q[j] = p->q0[j] + rnd_range(&rs, -0.09, 0.09);
+        contact_input(&rs, sawyer, p, q, 3.0, lat_angle(i), &c->in[i]);
+    }
+}
+
 #define WANT(nm) (only == NULL || strcmp(only, (nm)) == 0)
 
 int timing_classes(const hpfc_input *run, int nrun, timing_class *cls, int max, const char *only)
@@ -518,49 +542,21 @@ int timing_classes(const hpfc_input *run, int nrun, timing_class *cls, int max, 
      * most steps have one or both in their zones, at rest (rows judged for release:
      * two solves) or braking (rows kept). */
     if (WANT("jl_zone")) {
-        rs = seed_of("jl_zone");
         c = new_class(cls, &n, max, "jl_zone",
                       "Sawyer near home, joints 4 and 6 in their limit zones: rows held and "
                       "released", SYNTH_COUNT);
         if (c == NULL) goto fail;
-        /* some states are beyond what level 1 can hold with both joints held (rank loss,
-         * HPFC_E_LIMIT): they are timed as they come */
-        c->expect = TIMING_EXPECT_MIXED;
-        c->tight = 1;
-        for (j = 0; j < sawyer.n; ++j) {
-            c->lower[j] = sawyer.joint[j].lower;
-            c->upper[j] = sawyer.joint[j].upper;
-        }
-        for (j = 3; j <= 5; j += 2) {
-            c->lower[j] = p.q0[j] - p.jl_margin - 0.05;
-            c->upper[j] = p.q0[j] + p.jl_margin + 0.05;
-        }
-        for (i = 0; i < SYNTH_COUNT; ++i) {
-            double q[HPFC_MAX_DOF];
-            for (j = 0; j < sawyer.n; ++j) q[j] = p.q0[j] + rnd_range(&rs, -0.09, 0.09);
-            contact_input(&rs, &sawyer, &p, q, 3.0, lat_angle(i), &c->in[i]);
-        }
+        in_limit_zones(c, seed_of("jl_zone"), &sawyer, &p, (1u << 3) | (1u << 5));
     }
 
     /* Every joint in its limit zone: up to four joint-limit rows, level 1 square (7 x 7),
      * rows judged, held and released together: the costliest level 1 there is. */
     if (WANT("jl_all")) {
-        rs = seed_of("jl_all");
         c = new_class(cls, &n, max, "jl_all",
                       "Sawyer near home, every joint in its limit zone: level 1 up to square",
                       SYNTH_COUNT);
         if (c == NULL) goto fail;
-        c->expect = TIMING_EXPECT_MIXED;
-        c->tight = 1;
-        for (j = 0; j < sawyer.n; ++j) {
-            c->lower[j] = p.q0[j] - p.jl_margin - 0.05;
-            c->upper[j] = p.q0[j] + p.jl_margin + 0.05;
-        }
-        for (i = 0; i < SYNTH_COUNT; ++i) {
-            double q[HPFC_MAX_DOF];
-            for (j = 0; j < sawyer.n; ++j) q[j] = p.q0[j] + rnd_range(&rs, -0.09, 0.09);
-            contact_input(&rs, &sawyer, &p, q, 3.0, lat_angle(i), &c->in[i]);
-        }
+        in_limit_zones(c, seed_of("jl_all"), &sawyer, &p, 0x7fu);
     }
 
     /* Non-finite input: NaN in one joint position or one wrench component. */
