@@ -1,17 +1,18 @@
 /* Compiler hints of the real-time path, private: full unrolling of the short fixed-width
  * loops and forced inlining of helpers instantiated once per compile-time width (GCC's -O2
  * keeps both rolled or out of line, and at these sizes the control costs as much as the
- * arithmetic). Hints only: any C99 compiler builds the same code without them. */
+ * arithmetic). Hints only: any C99 compiler builds the same code without them, and a
+ * build for size (-Os, a flash-tight target) goes without them. */
 #ifndef HPFC_SRC_INLINE_H
 #define HPFC_SRC_INLINE_H
 
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8 && !defined(__OPTIMIZE_SIZE__)
 #define HPFC_UNROLL _Pragma("GCC unroll 16")
 #else
 #define HPFC_UNROLL
 #endif
 
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define HPFC_INLINE static inline __attribute__((always_inline))
 #else
 #define HPFC_INLINE static inline

@@ -21,6 +21,13 @@ HPFC_INLINE int jl_rows_n(const hpfc_chain *ch, const hpfc_params *p, const doub
 
     *mask = 0;
     if (p->u_jl <= 0.0) return 0;
+    /* never read past n; written for the compiler, which cannot bound a runtime n through
+     * the unrolled loop (the full-size arm's constant n removes this) */
+    if (n != HPFC_MAX_DOF)
+        for (i = 0; i < HPFC_MAX_DOF; ++i) {
+            phi[i] = side[i] = 0.0;
+            used[i] = 1;
+        }
     HPFC_UNROLL
     for (i = 0; i < n; ++i) {
         const double up = q[i] - (ch->joint[i].upper - p->jl_margin) + p->K_jl * qd[i];
