@@ -10,10 +10,10 @@
  *                                   P_1' r (tall), r = b - A qdd
  *
  * When all p are kept (the usual case) pinv(T) t = T^-1 t is a triangular solve, the
- * Jacobi rotations are not accumulated and the free basis after the level is
- * Z' G[:, p..f). Otherwise a second pass accumulates them: T = Y S J, the kept
- * directions are Z' E J_i' for the kept i and the free ones Z' E J_i' for the others
- * and Z' G[:, p..f). Every update is an orthogonal transformation, so no Gram-Schmidt,
+ * Jacobi rotations are not needed and the free basis after the level is Z' G[:, p..f).
+ * A level that may keep fewer rows or be damped (level 2) carries the rotations along
+ * in the pass that finds its values: T = Y S J, the kept directions are Z' E J_i' for
+ * the kept i and the free ones Z' E J_i' for the others and Z' G[:, p..f). Every update is an orthogonal transformation, so no Gram-Schmidt,
  * re-projection or completion of round-off rows is ever needed, and level 3 costs
  * O(n f).
  *
