@@ -35,13 +35,18 @@ static int fd = -1;
 
 static void setup(void)
 {
-    char err[256], tmpl[] = "/tmp/hpfc-fuzz-scenario.XXXXXX";
+    char err[256], tmpl[] = "/dev/shm/hpfc-fuzz-scenario.XXXXXX";
     if (have_def) return;
     FUZZ_CHECK(sim_scenario_default(&def, err, sizeof err) == 0);
     FUZZ_CHECK(hpfc_robot_sawyer(&arm) == HPFC_OK);
     /* An unlinked temporary file, reopened by name through /proc: nothing is left
-     * behind whatever ends the process. */
+     * behind whatever ends the process. In memory where there is /dev/shm: on ext4
+     * every close of a file truncated to zero starts a write-back. */
     fd = mkstemp(tmpl);
+    if (fd < 0) {
+        memcpy(tmpl, "/tmp/hpfc-fuzz-scenario.XXXXXX", sizeof "/tmp/hpfc-fuzz-scenario.XXXXXX");
+        fd = mkstemp(tmpl);
+    }
     FUZZ_CHECK(fd >= 0);
     (void)unlink(tmpl);
     snprintf(path, sizeof path, "/proc/self/fd/%d", fd);
@@ -295,6 +300,24 @@ static int appends(const char *canon)
            !strcmp(canon, "target.key");
 }
 
+/* 1 when every byte that t (one assignment over the defaults d) changed holds the same
+ * in s. A scenario is 171 KB, mostly the shape pool; blocks where t equals d or s equals
+ * t cannot break the rule, and memcmp skips them without the fuzzer's per-byte
+ * comparison hooks (the byte loop over all of it was half of each input's time). */
+#define KEEP_BLOCK 1024u
+static int keeps(const unsigned char *ps, const unsigned char *pt, const unsigned char *pd,
+                 size_t size)
+{
+    size_t i, j, len;
+    for (i = 0; i < size; i += len) {
+        len = size - i < KEEP_BLOCK ? size - i : KEEP_BLOCK;
+        if (!memcmp(pt + i, pd + i, len) || !memcmp(ps + i, pt + i, len)) continue;
+        for (j = i; j < i + len; ++j)
+            if (pt[j] != pd[j] && ps[j] != pt[j]) return 0;
+    }
+    return 1;
+}
+
 /* In the scenario s made of all n assignments, every key holds what its last assignment
  * alone makes of the defaults: no key changes another key's fields. */
 static void check_last_wins(const sim_scenario *s, int n)
@@ -302,19 +325,17 @@ static void check_last_wins(const sim_scenario *s, int n)
     const unsigned char *ps = (const unsigned char *)s, *pd = (const unsigned char *)&def;
     const unsigned char *pt = (const unsigned char *)&t;
     int k, j;
-    size_t i;
     for (k = 0; k < n; ++k) {
         for (j = k + 1; j < n; ++j)
             if (!strcmp(as[j].canon, as[k].canon)) break;
         if (j < n || appends(as[k].canon)) continue;
         memcpy(&t, &def, sizeof t);
         FUZZ_CHECK(set_ok(&t, as[k].text));
-        for (i = 0; i < sizeof t; ++i)
-            if (pt[i] != pd[i] && ps[i] != pt[i]) {
-                fprintf(stderr, "contract violated: a key keeps its last value: '%s' is "
-                        "undone by a later assignment to another key\n", as[k].text);
-                abort();
-            }
+        if (!keeps(ps, pt, pd, sizeof t)) {
+            fprintf(stderr, "contract violated: a key keeps its last value: '%s' is "
+                    "undone by a later assignment to another key\n", as[k].text);
+            abort();
+        }
     }
 }
 
