@@ -80,6 +80,11 @@ int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
     }
     for (i = 0; i < 3; ++i) s->tcp0[i] = tcp.p[i];
     sim_scene_default(&s->scene, &tcp);
+    /* the plate as an offset from the TCP: tcp0 + it gives the same centre again */
+    for (i = 0; i < 3; ++i) {
+        s->target_w[i] = s->scene.target.center[i] - s->tcp0[i];
+        s->scene.target.center[i] = s->tcp0[i] + s->target_w[i];
+    }
     sim_sensor_default(&s->sensor);
     s->Fz_stop = 100.0;
     s->Fxy_stop = 50.0;
@@ -176,7 +181,11 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
     int i;
     if (!strcmp(key, "center")) {
         if (nums_in(v, x, 3, -SC_REACH, SC_REACH, err, errlen)) return -1;
-        for (i = 0; i < 3; ++i) b->center[i] = s->tcp0[i] + x[i];
+        double *w = b == &s->scene.target ? s->target_w : s->obst_w[b - s->scene.obst];
+        for (i = 0; i < 3; ++i) {
+            w[i] = x[i];
+            b->center[i] = s->tcp0[i] + x[i];
+        }
         return 0;
     }
     if (!strcmp(key, "rpy")) {
@@ -254,18 +263,22 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
 static sim_body *new_obstacle(sim_scenario *s, char *err, size_t errlen)
 {
     sim_body *b;
+    double *w;
     if (s->scene.nobst >= SIM_MAX_OBST) {
         msg(err, errlen, "too many obstacles (max %d)", SIM_MAX_OBST);
         return NULL;
     }
+    w = s->obst_w[s->scene.nobst];
     b = &s->scene.obst[s->scene.nobst++];
     memset(b, 0, sizeof *b);
     /* a rigid part: stiffness of the same order as the target's */
     b->size[0] = b->size[1] = 0.05;
     b->size[2] = 0.06;
-    b->center[0] = s->tcp0[0];
-    b->center[1] = s->tcp0[1];
-    b->center[2] = s->tcp0[2] + 0.5 * b->size[2];
+    w[0] = w[1] = 0.0;
+    w[2] = 0.5 * b->size[2];
+    b->center[0] = s->tcp0[0] + w[0];
+    b->center[1] = s->tcp0[1] + w[1];
+    b->center[2] = s->tcp0[2] + w[2];
     b->k = 10000.0;
     b->d = 50.0;
     b->mu = 0.2;
@@ -277,29 +290,26 @@ static sim_body *new_obstacle(sim_scenario *s, char *err, size_t errlen)
 /* run.q0: the work frame's origin is the TCP at q0, so a new q0 moves it, and with it
  * every position already read (the target, the obstacles, the metrics' obstacle areas,
  * all stored in the base frame); later keys and the paths (relative to tcp0 at run time)
- * follow by themselves, so the order of the keys in a file does not matter. */
+ * follow by themselves, so the order of the keys in a file does not matter. Each is put
+ * at the new origin plus its work-frame offset, as when it was read: the result is the
+ * same whatever q0s came before (a key holds what its last assignment makes of it). */
 static int move_work_frame(sim_scenario *s, const double *q, char *err, size_t errlen)
 {
     hpfc_chain c;
     hpfc_pose tcp;
-    double d[3];
     int i, k;
     if (arm_chain(s, &c) || hpfc_kin_fk(&c, q, &tcp) != HPFC_OK) {
         msg(err, errlen, "q0: no TCP pose for these joint angles");
         return -1;
     }
-    for (i = 0; i < 3; ++i) d[i] = tcp.p[i] - s->tcp0[i];
     for (i = 0; i < 3; ++i) {
-        s->scene.target.center[i] += d[i];
-        for (k = 0; k < s->scene.nobst; ++k) s->scene.obst[k].center[i] += d[i];
         s->tcp0[i] = tcp.p[i];
+        s->scene.target.center[i] = s->tcp0[i] + s->target_w[i];
+        for (k = 0; k < s->scene.nobst; ++k)
+            s->scene.obst[k].center[i] = s->tcp0[i] + s->obst_w[k][i];
     }
-    for (k = 0; k < s->n_obst_area; ++k) {
-        s->obst_area[k][0] += d[0];
-        s->obst_area[k][1] += d[1];
-        s->obst_area[k][2] += d[0];
-        s->obst_area[k][3] += d[1];
-    }
+    for (k = 0; k < s->n_obst_area; ++k)
+        for (i = 0; i < 4; ++i) s->obst_area[k][i] = s->tcp0[i % 2] + s->obst_area_w[k][i];
     for (i = 0; i < HPFC_MAX_DOF; ++i) s->q0[i] = i < c.n ? q[i] : 0.0;
     return 0;
 }
@@ -629,17 +639,19 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         if (!strcmp(key, "rate_hz")) return num1(v, &s->sensor.rate_hz, 1.0, 1e5, err, errlen);
     } else if (!strcmp(sec, "metrics")) {
         if (!strcmp(key, "obstacle_area")) {
-            double *a;
+            double *a, *w;
             if (nums_in(v, x, 4, -SC_REACH, SC_REACH, err, errlen)) return -1;
             if (s->n_obst_area >= SIM_MAX_OBST) {
                 msg(err, errlen, "too many obstacle areas (max %d)", SIM_MAX_OBST);
                 return -1;
             }
+            w = s->obst_area_w[s->n_obst_area];
             a = s->obst_area[s->n_obst_area++];
-            a[0] = s->tcp0[0] + fmin(x[0], x[2]);
-            a[1] = s->tcp0[1] + fmin(x[1], x[3]);
-            a[2] = s->tcp0[0] + fmax(x[0], x[2]);
-            a[3] = s->tcp0[1] + fmax(x[1], x[3]);
+            w[0] = fmin(x[0], x[2]);
+            w[1] = fmin(x[1], x[3]);
+            w[2] = fmax(x[0], x[2]);
+            w[3] = fmax(x[1], x[3]);
+            for (i = 0; i < 4; ++i) a[i] = s->tcp0[i % 2] + w[i];
             return 0;
         }
     } else if (!strcmp(sec, "payload")) {

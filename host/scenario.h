@@ -80,6 +80,12 @@ typedef struct {
     /* safety stops of the sim loop, as the authors' implementation */
     double Fz_stop, Fxy_stop;   /**< N */
     double tcp0[3];             /**< TCP at q0, base frame (the work-frame origin) */
+    /* The target's, the obstacles' and the obstacle areas' positions above as given, in
+     * the work frame: a new q0 or arm puts each at tcp0 + its offset, so they depend on
+     * the last q0 only (moved by each difference of two TCPs, they kept the round-off of
+     * every q0 before). Code that moves a body in the base frame after loading and then
+     * sets run.q0 or robot.* again loses that move. */
+    double target_w[3], obst_w[SIM_MAX_OBST][3], obst_area_w[SIM_MAX_OBST][4];
 } sim_scenario;
 
 /** Defaults: E1 on the ODE plant, 50 s, Ts 20 ms, plant 1 ms, the paper's q0 and

@@ -282,6 +282,44 @@ static void test_q0_moves_work_frame(void **st)
     assert_true(fabs(sc.scene.target.center[0] - (tcp.p[0] + 0.08)) < 1e-12);
 }
 
+/* Positions depend on the last run.q0 only, exactly (byte for byte, no tolerance): q0
+ * given three times (A, B, A) places the target, an obstacle and an obstacle area where
+ * q0 = A alone does, and run.q0 before or after the keys that place them gives the same
+ * scenario. Moved by each difference of two TCPs, the target was one ulp off
+ * (tests/fuzz/corpus/scenario/regress-q0-twice). */
+static void test_q0_last_wins(void **st)
+{
+    static const char *places = "[target]\ncenter = 0.08 0.003 -0.02\n"
+                                "[obstacle]\ncenter = 0.05 0.01 0.03\n"
+                                "[metrics]\nobstacle_area = 0.02 -0.02 0.06 0.03\n";
+    static const char *a_q = "[run]\nq0 = 0 0 0 3 0 0 0\n";
+    static const char *b_q = "[run]\nq0 = 0 0 0 3 0 2 0\n";
+    static sim_scenario once, thrice;
+    char text[600];
+    (void)st;
+    snprintf(text, sizeof text, "%s%s", places, a_q);
+    assert_int_equal(load_text(text), 0);
+    once = sc;
+    snprintf(text, sizeof text, "%s%s%s%s", a_q, b_q, places, a_q);
+    assert_int_equal(load_text(text), 0);
+    thrice = sc;
+    assert_memory_equal(once.scene.target.center, thrice.scene.target.center, sizeof once.scene.target.center);
+    assert_memory_equal(once.scene.obst[0].center, thrice.scene.obst[0].center, sizeof once.scene.obst[0].center);
+    assert_memory_equal(once.obst_area[0], thrice.obst_area[0], sizeof once.obst_area[0]);
+    assert_memory_equal(once.tcp0, thrice.tcp0, sizeof once.tcp0);
+    /* the default plate, with no key placing it */
+    assert_int_equal(load_text("[run]\nq0 = 0 0 0 3 0 0 0\nq0 = 0 0 0 3 0 2 0\nq0 = 0 0 0 3 0 0 0\n"), 0);
+    thrice = sc;
+    assert_int_equal(load_text(a_q), 0);
+    assert_memory_equal(&sc, &thrice, sizeof sc);
+    /* q0 first, then the keys that place things: the same scenario as q0 last */
+    snprintf(text, sizeof text, "%s%s", a_q, places);
+    assert_int_equal(load_text(text), 0);
+    assert_memory_equal(once.scene.target.center, sc.scene.target.center, sizeof sc.scene.target.center);
+    assert_memory_equal(once.scene.obst[0].center, sc.scene.obst[0].center, sizeof sc.scene.obst[0].center);
+    assert_memory_equal(once.obst_area[0], sc.obst_area[0], sizeof sc.obst_area[0]);
+}
+
 /* A part's file or a URDF named in a scenario file is relative to that file's directory,
  * from any working directory (a sweep's job runs in its own); given by --set, it is
  * relative to the working directory. */
@@ -340,6 +378,7 @@ int main(void)
         cmocka_unit_test(test_number_rules),
         cmocka_unit_test(test_waypoint_path),
         cmocka_unit_test(test_q0_moves_work_frame),
+        cmocka_unit_test(test_q0_last_wins),
         cmocka_unit_test(test_file_beside_scenario),
     };
     return cmocka_run_group_tests(tests, make_tmp, remove_tmp);
