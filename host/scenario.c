@@ -79,12 +79,16 @@ int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
         return -1;
     }
     for (i = 0; i < 3; ++i) s->tcp0[i] = tcp.p[i];
-    sim_scene_default(&s->scene, &tcp);
-    /* the plate as an offset from the TCP: tcp0 + it gives the same centre again */
-    for (i = 0; i < 3; ++i) {
-        s->target_w[i] = s->scene.target.center[i] - s->tcp0[i];
-        s->scene.target.center[i] = s->tcp0[i] + s->target_w[i];
+    /* The plate's offset from the TCP exactly as scene.c writes it (its centre for a TCP
+     * at the origin), not a difference of two rounded positions: a file giving the same
+     * offset, or a new q0, then puts it where the default does. */
+    {
+        hpfc_pose origin = tcp;
+        for (i = 0; i < 3; ++i) origin.p[i] = 0.0;
+        sim_scene_default(&s->scene, &origin);
+        for (i = 0; i < 3; ++i) s->target_w[i] = s->scene.target.center[i];
     }
+    sim_scene_default(&s->scene, &tcp);
     sim_sensor_default(&s->sensor);
     s->Fz_stop = 100.0;
     s->Fxy_stop = 50.0;
