@@ -318,6 +318,38 @@ static int keeps(const unsigned char *ps, const unsigned char *pt, const unsigne
     return 1;
 }
 
+/* run.q0 and the arm (robot.*) move the work frame, and with it every position other keys
+ * place (docs/scenarios.md): those fields are both theirs and the placing keys'. So t, made
+ * of one key over the defaults, is put in s's frame first, as the reader would: for run.q0
+ * or robot.*, with s's work-frame offsets at t's own TCP; for a key that placed the target
+ * (its offset differs from the default's), with t's offset at s's TCP. The comparison
+ * then checks that s's positions are exactly its TCP plus the last offset given (they
+ * depend on the last q0 only), and every other field as for any key. Obstacles do not
+ * occur here ([obstacle] files are not turned into assignments); obstacle areas append. */
+static void place_as(sim_scenario *to, const sim_scenario *from, int frame_key)
+{
+    int i, k;
+    if (frame_key) {
+        memcpy(to->target_w, from->target_w, sizeof to->target_w);
+        memcpy(to->obst_w, from->obst_w, sizeof to->obst_w);
+        memcpy(to->obst_area_w, from->obst_area_w, sizeof to->obst_area_w);
+        for (i = 0; i < 3; ++i) {
+            to->scene.target.center[i] = to->tcp0[i] + to->target_w[i];
+            for (k = 0; k < to->scene.nobst && k < from->scene.nobst; ++k)
+                to->scene.obst[k].center[i] = to->tcp0[i] + to->obst_w[k][i];
+        }
+        for (k = 0; k < to->n_obst_area && k < from->n_obst_area; ++k)
+            for (i = 0; i < 4; ++i) to->obst_area[k][i] = to->tcp0[i % 2] + to->obst_area_w[k][i];
+    } else if (memcmp(to->target_w, def.target_w, sizeof def.target_w) != 0) {
+        for (i = 0; i < 3; ++i) to->scene.target.center[i] = from->tcp0[i] + to->target_w[i];
+    }
+}
+
+static int moves_frame(const char *canon)
+{
+    return !strcmp(canon, "run.q0") || !strncmp(canon, "robot.", 6);
+}
+
 /* In the scenario s made of all n assignments, every key holds what its last assignment
  * alone makes of the defaults: no key changes another key's fields. */
 static void check_last_wins(const sim_scenario *s, int n)
@@ -331,6 +363,7 @@ static void check_last_wins(const sim_scenario *s, int n)
         if (j < n || appends(as[k].canon)) continue;
         memcpy(&t, &def, sizeof t);
         FUZZ_CHECK(set_ok(&t, as[k].text));
+        place_as(&t, s, moves_frame(as[k].canon));
         if (!keeps(ps, pt, pd, sizeof t)) {
             fprintf(stderr, "contract violated: a key keeps its last value: '%s' is "
                     "undone by a later assignment to another key\n", as[k].text);
