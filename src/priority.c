@@ -261,16 +261,15 @@ HPFC_INLINE int small_svd(jacobi_row *K, int p, double zero2, int acc, const gra
     if (acc) {
         jacobi_sort(K, nrm, p, 2 * w);
         sweeps = jacobi_sweeps(K, nrm, NULL, p, zero2, w, w);
-    } else if (cert != NULL) {
+    } else {
+        /* jacobi_sweeps' loop, with the discs asked after each sweep from the second on */
         jacobi_sort(K, nrm, p, w);
         for (sweeps = 0; sweeps < HPFC_SVD_MAX_SWEEPS; ++sweeps) {
             if (!jacobi_sweep(K, nrm, NULL, p, zero2, w, 0)) break;
-            if (sweeps >= 1 && gram_certain(K, nrm, p, cert, w)) return SVD_CERTAIN;
+            if (cert != NULL && sweeps >= 1 && gram_certain(K, nrm, p, cert, w))
+                return SVD_CERTAIN;
         }
         sweeps = sweeps < HPFC_SVD_MAX_SWEEPS ? sweeps + 1 : -1;
-    } else {
-        jacobi_sort(K, nrm, p, w);
-        sweeps = jacobi_sweeps(K, nrm, NULL, p, zero2, w, 0);
     }
     jacobi_values(K, nrm, p, zero2, w, sv, perm);
     return sweeps;
@@ -383,9 +382,9 @@ static inline int full_rank_certain_w(const jacobi_row *K, int p, double fc, dou
     for (j = 0; j < p; ++j) {
         col[j] = inv[j];
         wf += inv[j] * inv[j];
-            for (i = j + 1; i < p; ++i) {
+        for (i = j + 1; i < p; ++i) {
             double t = 0.0;
-                    for (l = j; l < i; ++l) t += (tall ? K[i][l] : K[l][i]) * col[l];
+            for (l = j; l < i; ++l) t += (tall ? K[i][l] : K[l][i]) * col[l];
             col[i] = -t * inv[i];
             wf += col[i] * col[i];
         }
