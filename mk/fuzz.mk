@@ -5,6 +5,7 @@
 # the controller's own boundary (hpfc_init, hpfc_step).
 #   make fuzz                     each harness FUZZ_SECONDS (60) with clang, ASan, UBSan
 #   make fuzz FUZZ_SECONDS=300 FUZZ_JOBS=2 FUZZ_TARGETS='cia402 jproto'
+#   make fuzz FUZZ_RUNS=10000000 FUZZ_TARGETS=urdf   a count of executions, not a time
 #   make fuzz-merge               new inputs of $(BUILD)/fuzz/new into the corpus (-merge=1)
 #   make fuzz-replay              the corpora through gcc builds of the harnesses (make test)
 #   make fuzz-corpus              regenerate the gen-* seeds of tests/fuzz/corpus/
@@ -12,6 +13,7 @@
 FUZZ_NAMES   := rdt jproto rsi egm cia402 scenario csv params urdf step netft
 FUZZ_TARGETS ?= $(FUZZ_NAMES)
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS    ?=
 FUZZ_JOBS    ?= 1
 FUZZ_CC      ?= clang
 FUZZ_DIR     := $(BUILD)/fuzz
@@ -80,7 +82,7 @@ fuzz: deps-fuzz
 fuzz-build: $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 
 fuzz-run:
-	@sh tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_JOBS) $(FUZZ_TARGETS)
+	@FUZZ_RUNS='$(FUZZ_RUNS)' sh tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_JOBS) $(FUZZ_TARGETS)
 
 # Library and harness sources under the fuzzer's coverage instrumentation. Header
 # dependencies: DEPFLAGS of the top Makefile, read at the end of this file.

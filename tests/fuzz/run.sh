@@ -4,8 +4,11 @@
 # DIR/artifacts/, logs to DIR/logs/. At most JOBS harnesses at once. Prints one line per
 # harness (executions, coverage, corpus) and exits 1 if any harness failed.
 # Usage: tests/fuzz/run.sh DIR SECONDS JOBS NAME...   (from the repository root)
+# FUZZ_RUNS=N in the environment stops each harness after N executions instead (the
+# campaign's figure is a count, and a count does not depend on what else the machine runs).
 set -u
 dir=$1 secs=$2 jobs=$3
+runs=${FUZZ_RUNS:-}
 shift 3
 [ "$jobs" -ge 1 ] 2>/dev/null || jobs=1
 mkdir -p "$dir/new" "$dir/artifacts" "$dir/logs"
@@ -36,10 +39,13 @@ run_one() {
   mkdir -p "$dir/new/$n"
   dict=
   [ -f "tests/fuzz/$n.dict" ] && dict="-dict=tests/fuzz/$n.dict"
+  limit="-max_total_time=$secs"
+  [ -n "$runs" ] && limit="-runs=$runs"
+  # stdin from /dev/null: a harness input that names /dev/stdin must not wait on a tty.
   # shellcheck disable=SC2046
-  "$bin" -max_total_time="$secs" -max_len="$(max_len "$n")" -timeout=10 -rss_limit_mb=2048 \
+  "$bin" "$limit" -max_len="$(max_len "$n")" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$dir/artifacts/$n-" $dict \
-    "$dir/new/$n" "tests/fuzz/corpus/$n" $(seeds "$n") >"$dir/logs/$n.log" 2>&1
+    "$dir/new/$n" "tests/fuzz/corpus/$n" $(seeds "$n") </dev/null >"$dir/logs/$n.log" 2>&1
   echo $? >"$dir/logs/$n.rc"
 }
 
@@ -50,7 +56,7 @@ for n in "$@"; do
     echo 2 >"$dir/logs/$n.rc"
     continue
   fi
-  echo "== fuzz_$n: ${secs} s"
+  if [ -n "$runs" ]; then echo "== fuzz_$n: $runs executions"; else echo "== fuzz_$n: ${secs} s"; fi
   run_one "$n" &
   running=$((running + 1))
   if [ "$running" -ge "$jobs" ]; then
