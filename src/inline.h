@@ -1,7 +1,7 @@
 /* Compiler hints of the real-time path, private: full unrolling of the short fixed-width
  * loops and forced inlining of helpers instantiated once per compile-time width (GCC's -O2
  * keeps both rolled or out of line, and at these sizes the control costs as much as the
- * arithmetic). Hints only: any C99 compiler builds the same code without them, and a
+ * arithmetic), and the one rare branch that must stay out of its caller's frame. Hints only: any C99 compiler builds the same code without them, and a
  * build for size (-Os, a flash-tight target) goes without them. */
 #ifndef HPFC_SRC_INLINE_H
 #define HPFC_SRC_INLINE_H
@@ -16,6 +16,13 @@
 #define HPFC_INLINE static inline __attribute__((always_inline))
 #else
 #define HPFC_INLINE static inline
+#endif
+
+/* A rarely taken branch kept out of its caller's frame (the stack bound, docs/timing.md) */
+#if defined(__GNUC__)
+#define HPFC_NOINLINE __attribute__((noinline))
+#else
+#define HPFC_NOINLINE
 #endif
 
 #endif

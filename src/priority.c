@@ -369,7 +369,70 @@ static void apply_g_all(double (*loc)[NL], int nf, const double X[][NL], const d
  * Higham ch. 8), so a yes is never wrong. An overflow, a zero pivot or a NaN gives no:
  * then the singular values decide, as always. W is formed a column at a time (column j
  * needs only its own entries above), so one column is held. tol has been checked valid. */
-static inline int full_rank_certain_w(const jacobi_row *K, int p, double fc, double unscale,
+/* The second chance of full_rank_certain_w for a wide level (T = L = K'), taken when
+ * the Frobenius bounds missed by less than half: with M = W'W and N = T'T,
+ * 1 / s_min^2 = lambda_max(M) <= ||M||_F and s_max^2 = lambda_max(N) <= ||N||_F, which
+ * overestimate by at most sqrt(p) where the traces ||W||_F^2 and ||T||_F^2 may
+ * overestimate p times. So rtol^4 ||N||_F^2 ||M||_F^2 < 1 and (atol / unscale)^4
+ * ||M||_F^2 < 1 decide, asked with a 1e-4 margin: the caller checked ||T||_F ||W||_F <=
+ * 1e8, so the computed W is within 1e-6 ||W||_F of the exact one and M within 2e-6
+ * ||W||_F^2 <= 2e-6 sqrt(p) ||M||_F; N is exact to p eps. W is held packed by columns
+ * (its lower triangle, 28 entries) with rows p.. zero, so that this frame stays within
+ * the stack bound; T's column i is K's row i, zero beyond p, so every dot product runs
+ * to NL and unrolls. Out of line: it runs only on the few levels near the cut-off. */
+#define WP(j) ((j) * NL - (j) * ((j) - 1) / 2 - (j)) /* W(i, j), i >= j, at W[WP(j) + i] */
+static HPFC_NOINLINE int full_rank_second(const jacobi_row *K, int p, double unscale,
+                                          const hpfc_pinv_tol *tol)
+{
+    double W[NL * (NL + 1) / 2], inv[NL], m2 = 0.0, n2 = 0.0, fl, r2;
+    int i, j, l;
+    for (i = 0; i < p; ++i) inv[i] = 1.0 / K[i][i]; /* non-zero: checked */
+    HPFC_UNROLL
+    for (j = 0; j < NL; ++j) {
+        double *w = W + WP(j);
+        HPFC_UNROLL
+        for (i = j; i < NL; ++i) {
+            double t = 0.0;
+            if (i >= p) {
+                w[i] = 0.0;
+                continue;
+            }
+            if (i == j) {
+                w[i] = inv[i];
+                continue;
+            }
+            HPFC_UNROLL
+            for (l = j; l < i; ++l) t += K[l][i] * w[l];
+            w[i] = -t * inv[i];
+        }
+    }
+    /* ||M||_F^2 and ||N||_F^2 from the columns' dot products: column j of a lower
+     * triangle is zero above row j, so <c_i, c_j> (i <= j) runs over rows j.. */
+    HPFC_UNROLL
+    for (i = 0; i < NL; ++i) {
+        HPFC_UNROLL
+        for (j = i; j < NL; ++j) {
+            const double *wi = W + WP(i), *wj = W + WP(j);
+            double gm = 0.0, gn = 0.0;
+            if (j >= p) break;
+            HPFC_UNROLL
+            for (l = j; l < NL; ++l) {
+                gm += wi[l] * wj[l];
+                gn += K[i][l] * K[j][l];
+            }
+            m2 += (i == j ? 1.0 : 2.0) * gm * gm;
+            n2 += (i == j ? 1.0 : 2.0) * gn * gn;
+        }
+    }
+    r2 = tol->rtol * tol->rtol;
+    if (!(r2 * r2 * n2 * m2 * (1.0 + 1e-4) < 1.0)) return 0;
+    fl = tol->atol / unscale;
+    fl *= fl;
+    return fl * fl * m2 * (1.0 + 1e-4) < 1.0;
+}
+#undef WP
+
+HPFC_INLINE int full_rank_certain_w(const jacobi_row *K, int p, double fc, double unscale,
                                       const hpfc_pinv_tol *tol, const int tall)
 {
     double inv[NL], col[NL], wf = 0.0, kf;
@@ -392,8 +455,14 @@ static inline int full_rank_certain_w(const jacobi_row *K, int p, double fc, dou
     wf = sqrt(wf);
     kf = sqrt(fc) * wf;
     if (!(kf <= 1e8)) return 0;
-    if (!(tol->rtol * kf * (1.0 + 1e-6) < 1.0)) return 0;
-    return tol->atol * wf * (1.0 + 1e-6) < unscale;
+    if (tol->rtol * kf * (1.0 + 1e-6) < 1.0 && tol->atol * wf * (1.0 + 1e-6) < unscale)
+        return 1;
+    /* Missed by less than half: the tighter bounds may still settle it, where they cost
+     * less than the sweeps they save (under five rows two sweeps and the discs cost
+     * about half the bound's 700 instructions; at seven, ten times as much). */
+    if (!tall && p >= 5 && tol->rtol * kf < 1.5 && tol->atol * wf < 1.5 * unscale)
+        return full_rank_second(K, p, unscale, tol);
+    return 0;
 }
 
 static int full_rank_certain(const jacobi_row *K, int p, double fc, double unscale,

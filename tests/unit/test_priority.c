@@ -213,12 +213,14 @@ static void test_reported_singular_values(void **st)
  * straddles the 0.01 cut-off of the paper's rule. HPFC_LEVEL_WHOLE, whose sweeps stop
  * once Gershgorin's discs prove full rank: the same rank, and when whole the same qdd
  * and basis as the level solved without the flag; the discs must decide some levels
- * that the condition bound could not. */
+ * that the condition bound and its second chance could not. That second chance (the
+ * Frobenius norms of the Gram matrices, at five rows or more) must decide some levels
+ * whose ||T||_F ||T^-1||_F, computed here from their values, is above 1 / rtol. */
 static void test_level_add_matches_task_add(void **st)
 {
     rng_state r;
     const hpfc_pinv_tol tol = {0.01, 1e-6};
-    int trial, i, certain = 0, decided = 0, near = 0, whole_refused = 0, discs = 0;
+    int trial, i, certain = 0, decided = 0, near = 0, whole_refused = 0, discs = 0, second = 0;
     (void)st;
     rng_seed(&r, 17);
     for (trial = 0; trial < 20000; ++trial) {
@@ -281,8 +283,14 @@ static void test_level_add_matches_task_add(void **st)
             assert_int_equal(cnt, sa.k);
             for (i = 0; i < HPFC_MAT_MAX; ++i) assert_true(sv[i] == sa.s[i]);
             if (sb.k == 0) {
+                double s2 = 0.0, w2 = 0.0;
                 certain++;
                 assert_int_equal(kb, cnt); /* only ever a full-rank answer */
+                for (i = 0; i < cnt; ++i) {
+                    s2 += sv[i] * sv[i];
+                    w2 += 1.0 / (sv[i] * sv[i]);
+                }
+                if (tol.rtol * sqrt(s2 * w2) > 1.0 + 1e-4) second++;
             } else {
                 decided++;
                 for (i = 0; i < HPFC_MAT_MAX; ++i) assert_true(sb.s[i] == sa.s[i]);
@@ -297,10 +305,11 @@ static void test_level_add_matches_task_add(void **st)
         }
     }
     print_message("levels: %d by the condition bound, %d by their singular values, %d within "
-                  "a factor 2 of the cut-off; %d refused whole, %d whole by the discs\n",
-                  certain, decided, near, whole_refused, discs);
+                  "a factor 2 of the cut-off; %d refused whole, %d whole by the discs; %d "
+                  "by the bound's second chance\n",
+                  certain, decided, near, whole_refused, discs, second);
     assert_true(certain > 1000 && decided > 1000 && near > 1000 && whole_refused > 1000);
-    assert_true(discs > 100);
+    assert_true(discs > 20 && second > 50);
     {
         hpfc_level_factor bad;
         double sv[HPFC_MAT_MAX];
