@@ -116,7 +116,7 @@ fuzz-merge: fuzz-build
 	@for n in $(FUZZ_TARGETS); do \
 	  [ -d $(FUZZ_DIR)/new/$$n ] || continue; \
 	  echo "== merge $$n"; \
-	  $(FUZZ_DIR)/fuzz_$$n -merge=1 $(FUZZ_MERGE_FLAGS) $(FUZZ_CORPUS)/$$n $(FUZZ_DIR)/new/$$n 2>&1 | \
+	  $(FUZZ_DIR)/fuzz_$$n -merge=1 $(FUZZ_MERGE_FLAGS) $(FUZZ_CORPUS)/$$n $(FUZZ_DIR)/new/$$n </dev/null 2>&1 | \
 	    grep 'MERGE-OUTER: [0-9]* new files'; \
 	done
 
