@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "csv.h"
+#include "input_file.h"
 
 typedef enum {
     KT_REAL,    /* one double */
@@ -417,8 +418,8 @@ int hpfc_params_file_load(const char *path, hpfc_params *p, int n, char *err,
     FILE *fp;
     int rc;
     if (path == NULL) return fail(err, errlen, "internal error: NULL path");
-    fp = fopen(path, "r");
-    if (fp == NULL) return fail(err, errlen, "%s: %s", path, strerror(errno));
+    fp = input_file_open(path, "r", err, errlen);
+    if (fp == NULL) return -1;
     rc = hpfc_params_file_read(fp, path, p, n, err, errlen);
     fclose(fp);
     return rc;

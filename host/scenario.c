@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "csv.h"
+#include "input_file.h"
 #include "params_file.h"
 #include "shape.h"
 #include "shape_file.h"
@@ -759,14 +760,11 @@ int sim_scenario_load(sim_scenario *s, const char *path, char *err, size_t errle
 
 static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen)
 {
-    FILE *fp = fopen(path, "r");
+    FILE *fp = input_file_open(path, "r", err, errlen);
     char line[1024], sec[32] = "";
     int lineno = 0, obst = -1;
     char e[256];
-    if (!fp) {
-        msg(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        return -1;
-    }
+    if (!fp) return -1;
     if (set_file_dir(s, path)) {
         msg(err, errlen, "%s: the directory's name is too long", path);
         fclose(fp);

@@ -11,6 +11,7 @@
 #include <admesh/stl.h>
 
 #include "csv.h"
+#include "input_file.h"
 
 static void msg(char *err, size_t n, const char *fmt, ...)
 {
@@ -28,11 +29,8 @@ int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char
     double *H = &s->pool.hf[s->pool.hf_used];
     const int room = SIM_HF_MAX - s->pool.hf_used;
     int nx = 0, ny = 0, used = 0;
-    FILE *fp = fopen(path, "r");
-    if (!fp) {
-        msg(err, errlen, "%s: cannot open", path);
-        return -1;
-    }
+    FILE *fp = input_file_open(path, "r", err, errlen);
+    if (!fp) return -1;
     csv_reader_init(&r, fp);
     for (;;) {
         csv_result cr = csv_next(&r);
@@ -87,18 +85,13 @@ int sim_shape_load_stl(sim_scene *s, sim_body *b, const char *path, double scale
     static stl_file stl;
     char name[1024];
     int k, i, j, n, room = SIM_MESH_MAX - s->pool.mesh_used;
-    FILE *probe;
     if (strlen(path) >= sizeof name) {
         msg(err, errlen, "%s: path too long", path);
         return -1;
     }
-    /* ADMesh reports an unreadable file on stderr only: say it ourselves first */
-    probe = fopen(path, "rb");
-    if (!probe) {
-        msg(err, errlen, "%s: cannot open", path);
-        return -1;
-    }
-    (void)fclose(probe);
+    /* ADMesh reports an unreadable file on stderr only, and opens whatever it is
+     * given: say it ourselves first */
+    if (input_file_check(path, err, errlen) != 0) return -1;
     memcpy(name, path, strlen(path) + 1);
     memset(&stl, 0, sizeof stl);
     stl_open(&stl, name);

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "hpfc/pose.h"
+#include "input_file.h"
 
 #if defined(__GNUC__)
 #define URDF_PRINTF(f, a) __attribute__((format(printf, f, a)))
@@ -1366,16 +1367,21 @@ int hpfc_urdf_load(const char *path, const char *base, const char *tip, hpfc_urd
         if (err != NULL && errlen > 0) (void)snprintf(err, errlen, "no file name (NULL)");
         return -1;
     }
-    fp = fopen(path, "rb");
-    if (fp == NULL) {
-        if (err != NULL && errlen > 0)
-            (void)snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        return -1;
-    }
+    fp = input_file_open(path, "rb", err, errlen);
+    if (fp == NULL) return -1;
     for (;;) {
         size_t got;
+        if (len > HPFC_URDF_FILE_MAX) {
+            free(buf);
+            (void)fclose(fp);
+            if (err != NULL && errlen > 0)
+                (void)snprintf(err, errlen, "%s: larger than %u MiB, not read",
+                               path, (unsigned)(HPFC_URDF_FILE_MAX >> 20));
+            return -1;
+        }
         if (len == cap) {
-            const size_t ncap = cap ? 2 * cap : 65536;
+            size_t ncap = cap ? 2 * cap : 65536;
+            if (ncap > (size_t)HPFC_URDF_FILE_MAX + 1) ncap = (size_t)HPFC_URDF_FILE_MAX + 1;
             char *nb = ncap > cap ? (char *)realloc(buf, ncap) : NULL;
             if (nb == NULL) {
                 free(buf);

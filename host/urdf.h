@@ -116,7 +116,12 @@ typedef struct {
 int hpfc_urdf_parse(const char *xml, size_t len, const char *base, const char *tip,
                     hpfc_urdf_arm *arm, char *err, size_t errlen);
 
-/** Reads the file at path with hpfc_urdf_parse; messages start with "PATH: ". */
+/** Largest URDF file hpfc_urdf_load reads (bytes). Vendors' files are tens of kB; the
+ *  meshes they name are not read. */
+#define HPFC_URDF_FILE_MAX (16u << 20)
+
+/** Reads the file at path with hpfc_urdf_parse; messages start with "PATH: ". Only a
+ *  regular file of at most HPFC_URDF_FILE_MAX bytes (host/input_file.h). */
 int hpfc_urdf_load(const char *path, const char *base, const char *tip, hpfc_urdf_arm *arm,
                    char *err, size_t errlen);
 
