@@ -358,17 +358,6 @@ static void apply_g_all(double (*loc)[NL], int nf, const double X[][NL], const d
     }
 }
 
-/* 1 when the exact rule is certain to keep all p singular values of the level's
- * triangle T = K' without computing them. T is lower triangular when wide (K = L') and
- * upper when tall (K = L); T' has the same singular values, so W below inverts whichever
- * of the two is lower, whose entry (i, l) is K[l][i] (wide) or K[i][l] (tall). With
- * s_min >= 1 / ||W||_F and s_max <= ||T||_F = sqrt(fc), every s_i > max(rtol s_max,
- * atol / unscale) follows from rtol ||T||_F ||W||_F < 1 and atol ||W||_F < unscale.
- * Both are asked with a 1e-6 margin, and only where ||T||_F ||W||_F <= 1e8: there the
- * computed W is within 2 p eps 1e8 < 1e-6 of the exact one (triangular inversion,
- * Higham ch. 8), so a yes is never wrong. An overflow, a zero pivot or a NaN gives no:
- * then the singular values decide, as always. W is formed a column at a time (column j
- * needs only its own entries above), so one column is held. tol has been checked valid. */
 /* The second chance of full_rank_certain_w for a wide level (T = L = K'), taken when
  * the Frobenius bounds missed by less than half: with M = W'W and N = T'T,
  * 1 / s_min^2 = lambda_max(M) <= ||M||_F and s_max^2 = lambda_max(N) <= ||N||_F, which
@@ -432,8 +421,20 @@ static HPFC_NOINLINE int full_rank_second(const jacobi_row *K, int p, double uns
 }
 #undef WP
 
+/* 1 when the exact rule is certain to keep all p singular values of the level's
+ * triangle T = K' without computing them. T is lower triangular when wide (K = L') and
+ * upper when tall (K = L); T' has the same singular values, so W below inverts whichever
+ * of the two is lower, whose entry (i, l) is K[l][i] (wide) or K[i][l] (tall). With
+ * s_min >= 1 / ||W||_F and s_max <= ||T||_F = sqrt(fc), every s_i > max(rtol s_max,
+ * atol / unscale) follows from rtol ||T||_F ||W||_F < 1 and atol ||W||_F < unscale.
+ * Both are asked with a 1e-6 margin, and only where ||T||_F ||W||_F <= 1e8: there the
+ * computed W is within 2 p eps 1e8 < 1e-6 of the exact one (triangular inversion,
+ * Higham ch. 8), so a yes is never wrong. An overflow, a zero pivot or a NaN gives no:
+ * then the singular values decide, as always. W is formed a column at a time (column j
+ * needs only its own entries above), so one column is held. tol has been checked valid.
+ * A level this misses by less than half may be settled by full_rank_second (above). */
 HPFC_INLINE int full_rank_certain_w(const jacobi_row *K, int p, double fc, double unscale,
-                                      const hpfc_pinv_tol *tol, const int tall)
+                                    const hpfc_pinv_tol *tol, const int tall)
 {
     double inv[NL], col[NL], wf = 0.0, kf;
     int i, j, l;
