@@ -7,18 +7,10 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "err_msg.h"
 #include "hpfc/robots.h"
 #include "hpfc/svd.h"
 #include "prng.h"
-
-static void msg(char *err, size_t n, const char *fmt, ...)
-{
-    va_list ap;
-    if (err == NULL || n == 0) return;
-    va_start(ap, fmt);
-    (void)vsnprintf(err, n, fmt, ap);
-    va_end(ap);
-}
 
 static void note(sim_arm *a, const char *fmt, ...)
 {
@@ -137,12 +129,12 @@ int sim_arm_builtin(sim_arm *a, const char *name, char *err, size_t errlen)
     memset(a, 0, sizeof *a);
     if (strlen(name) >= sizeof a->name || hpfc_robot_by_name(name, &a->chain) != HPFC_OK ||
         hpfc_robot_home_by_name(name, a->home) != HPFC_OK) {
-        msg(err, errlen, "'%s' is no built-in arm (sawyer, panda, iiwa14) nor a .urdf file", name);
+        host_msg(err, errlen, "'%s' is no built-in arm (sawyer, panda, iiwa14) nor a .urdf file", name);
         return -1;
     }
     (void)snprintf(a->name, sizeof a->name, "%s", name);
     if (put_tool(&a->chain)) {
-        msg(err, errlen, "%s: the tool does not fit the chain", name);
+        host_msg(err, errlen, "%s: the tool does not fit the chain", name);
         return -1;
     }
     if (!strcmp(name, "sawyer")) {
@@ -165,14 +157,14 @@ int sim_arm_urdf(sim_arm *a, const char *path, const char *base, const char *tip
     if (hpfc_urdf_load(path, base, tip, &u, err, errlen)) return -1;
     (void)snprintf(a->name, sizeof a->name, "%.63s", u.robot_name[0] ? u.robot_name : "urdf");
     if (strlen(path) >= sizeof a->urdf) {
-        msg(err, errlen, "%s: path longer than %d bytes", path, (int)sizeof a->urdf - 1);
+        host_msg(err, errlen, "%s: path longer than %d bytes", path, (int)sizeof a->urdf - 1);
         return -1;
     }
     (void)snprintf(a->urdf, sizeof a->urdf, "%s", path);
     a->chain = u.chain;
     for (k = 0; k < u.nnotes; ++k) note(a, "%s", u.note[k]);
     if (put_tool(&a->chain)) {
-        msg(err, errlen, "%s: the tool does not fit the chain", path);
+        host_msg(err, errlen, "%s: the tool does not fit the chain", path);
         return -1;
     }
     for (i = 0; i < a->chain.n; ++i) {
@@ -186,7 +178,7 @@ int sim_arm_urdf(sim_arm *a, const char *path, const char *base, const char *tip
              u.inertial[i].mass > 1e-6 ? "its inertia is no rigid body's" : "no mass", a->link[i].m);
     }
     if (sim_arm_find_home(&a->chain, a->home, e, sizeof e)) {
-        msg(err, errlen, "%s: %s; give robot.home", path, e);
+        host_msg(err, errlen, "%s: %s; give robot.home", path, e);
         return -1;
     }
     {
@@ -310,16 +302,16 @@ int sim_arm_find_home(const hpfc_chain *c, double q[HPFC_MAX_DOF], char *err, si
     double zero[HPFC_MAX_DOF] = {0}, sh[3], R, best_q[HPFC_MAX_DOF];
     int i, j, a, b, n = c->n;
     if (n < 6) {
-        msg(err, errlen, "a home is found for arms of 6 or 7 joints, this one has %d", n);
+        host_msg(err, errlen, "a home is found for arms of 6 or 7 joints, this one has %d", n);
         return -1;
     }
     for (i = 0; i < n; ++i)
         if (!(c->joint[i].upper - c->joint[i].lower > 2.0 * SA_MARGIN)) {
-            msg(err, errlen, "joint %d: its range is too narrow for a home", i + 1);
+            host_msg(err, errlen, "joint %d: its range is too narrow for a home", i + 1);
             return -1;
         }
     if (hpfc_kin_eval(c, zero, &k0) != HPFC_OK) {
-        msg(err, errlen, "no kinematics at q = 0");
+        host_msg(err, errlen, "no kinematics at q = 0");
         return -1;
     }
     for (i = 0; i < 3; ++i) sh[i] = k0.frame[1].p[i];
@@ -334,7 +326,7 @@ int sim_arm_find_home(const hpfc_chain *c, double q[HPFC_MAX_DOF], char *err, si
             for (j = 0; j < HPFC_MAX_DOF; ++j) q[j] = j < n ? best_q[j] : 0.0;
             return 0;
         }
-    msg(err, errlen, "no posture puts the tool straight down %.2f to %.2f m in front of the shoulder",
+    host_msg(err, errlen, "no posture puts the tool straight down %.2f to %.2f m in front of the shoulder",
         dx[0] * R, dx[1] * R);
     return -1;
 }

@@ -4,18 +4,10 @@
 #include "input_file.h"
 
 #include <errno.h>
-#include <stdarg.h>
 #include <string.h>
 #include <sys/stat.h>
 
-static void say(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    if (err == NULL || errlen == 0) return;
-    va_start(ap, fmt);
-    (void)vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
+#include "err_msg.h"
 
 static const char *kind(mode_t m)
 {
@@ -30,15 +22,15 @@ int input_file_check(const char *path, char *err, size_t errlen)
 {
     struct stat st;
     if (path == NULL) {
-        say(err, errlen, "no file name (NULL)");
+        host_msg(err, errlen, "no file name (NULL)");
         return -1;
     }
     if (stat(path, &st) != 0) {
-        say(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        host_msg(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
     if (!S_ISREG(st.st_mode)) {
-        say(err, errlen, "%s: not a regular file (%s)", path, kind(st.st_mode));
+        host_msg(err, errlen, "%s: not a regular file (%s)", path, kind(st.st_mode));
         return -1;
     }
     return 0;
@@ -51,11 +43,11 @@ FILE *input_file_open(const char *path, const char *mode, char *err, size_t errl
     if (input_file_check(path, err, errlen) != 0) return NULL;
     fp = fopen(path, mode);
     if (fp == NULL) {
-        say(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        host_msg(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return NULL;
     }
     if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
-        say(err, errlen, "%s: not a regular file (it changed while being opened)", path);
+        host_msg(err, errlen, "%s: not a regular file (it changed while being opened)", path);
         (void)fclose(fp);
         return NULL;
     }

@@ -4,11 +4,11 @@
 #include "params_file.h"
 
 #include <errno.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "csv.h"
+#include "err_msg.h"
 #include "input_file.h"
 
 typedef enum {
@@ -54,17 +54,6 @@ static const key_desc keys[] = {
 #define NKEYS (sizeof keys / sizeof keys[0])
 /* Most list items any key takes, plus one so that "too many" is seen as such. */
 #define LIST_MAX (PARAMS_LIST_MAX + 1)
-
-static int fail(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    if (err != NULL && errlen > 0) {
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return -1;
-}
 
 static int is_blank(char c) { return c == ' ' || c == '\t'; }
 
@@ -133,24 +122,24 @@ int hpfc_params_parse_list(const char *value, double *out, int want, char *err,
     char *tok[LIST_MAX];
     int cnt = 0, i, r;
     if (value == NULL || out == NULL || want < 1 || want > PARAMS_LIST_MAX) {
-        return fail(err, errlen, "internal error: bad list request");
+        return host_fail(err, errlen, "internal error: bad list request");
     }
-    if (strlen(value) >= sizeof buf) return fail(err, errlen, "value too long");
+    if (strlen(value) >= sizeof buf) return host_fail(err, errlen, "value too long");
     strcpy(buf, value);
     r = split_list(buf, tok, LIST_MAX, &cnt, 0);
-    if (r == -1) return fail(err, errlen, "empty item %d in the list '%s'", cnt, value);
+    if (r == -1) return host_fail(err, errlen, "empty item %d in the list '%s'", cnt, value);
     if (r == -2) {
-        return fail(err, errlen, "expected %d number%s, got more than %d", want,
+        return host_fail(err, errlen, "expected %d number%s, got more than %d", want,
                     want == 1 ? "" : "s", LIST_MAX);
     }
     if (cnt != want) {
-        return fail(err, errlen, "expected %d number%s, got %d", want, want == 1 ? "" : "s",
+        return host_fail(err, errlen, "expected %d number%s, got %d", want, want == 1 ? "" : "s",
                     cnt);
     }
     for (i = 0; i < cnt; ++i) {
         csv_num_result nr = csv_parse_double(tok[i], &out[i]);
         if (nr != CSV_NUM_OK) {
-            return fail(err, errlen, "'%s': %s", tok[i], csv_num_result_str(nr));
+            return host_fail(err, errlen, "'%s': %s", tok[i], csv_num_result_str(nr));
         }
     }
     return 0;
@@ -162,7 +151,7 @@ static int parse_numbers(const char *key, const char *value, double *out, int wa
 {
     char msg[PARAMS_FILE_LINE_MAX + 64];
     if (hpfc_params_parse_list(value, out, want, msg, sizeof msg) == 0) return 0;
-    return fail(err, errlen, "%s: %s", key, msg);
+    return host_fail(err, errlen, "%s: %s", key, msg);
 }
 
 static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
@@ -179,13 +168,13 @@ static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
         char *end = NULL;
         unsigned long v;
         if (*digits == '\0' || *digits == '+' || *digits == '-' || is_blank(*digits)) {
-            return fail(err, errlen, "%s: '%s' is not a number", key, value);
+            return host_fail(err, errlen, "%s: '%s' is not a number", key, value);
         }
         errno = 0;
         v = strtoul(digits, &end, hex ? 16 : 10);
-        if (*end != '\0') return fail(err, errlen, "%s: '%s' is not a number", key, value);
+        if (*end != '\0') return host_fail(err, errlen, "%s: '%s' is not a number", key, value);
         if (errno == ERANGE || v > 0x3fUL) {
-            return fail(err, errlen, "%s: %s is out of 0..63", key, value);
+            return host_fail(err, errlen, "%s: %s is out of 0..63", key, value);
         }
         *mask = (unsigned)v;
         return 0;
@@ -194,8 +183,8 @@ static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
         char text[PARAMS_FILE_LINE_MAX];
         snprintf(text, sizeof text, "%s", value);
         r = split_list(value, tok, 8, &cnt, 1);
-        if (r == -1) return fail(err, errlen, "%s: empty item %d in the list '%s'", key, cnt, text);
-        if (r == -2) return fail(err, errlen, "%s: too many items in the list '%s'", key, text);
+        if (r == -1) return host_fail(err, errlen, "%s: empty item %d in the list '%s'", key, cnt, text);
+        if (r == -2) return host_fail(err, errlen, "%s: too many items in the list '%s'", key, text);
     }
     if (cnt == 1 && strcmp(tok[0], "none") == 0) {
         *mask = 0;
@@ -206,7 +195,7 @@ static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
             if (strcmp(tok[i], names[j]) == 0) break;
         }
         if (j == 6) {
-            return fail(err, errlen,
+            return host_fail(err, errlen,
                         "%s: unknown component '%s' (x, y, z, rx, ry, rz, or none alone)",
                         key, tok[i]);
         }
@@ -228,7 +217,7 @@ static int find_key(const char *key, int n, int *kidx, int *sub, char *err,
     for (i = 0; i < NKEYS; ++i) {
         if (strlen(keys[i].name) == blen && strncmp(keys[i].name, key, blen) == 0) break;
     }
-    if (i == NKEYS) return fail(err, errlen, "unknown key '%s'", key);
+    if (i == NKEYS) return host_fail(err, errlen, "unknown key '%s'", key);
     *kidx = (int)i;
     if (dot == NULL) return 0;
     dot++;
@@ -236,7 +225,7 @@ static int find_key(const char *key, int n, int *kidx, int *sub, char *err,
         if (strcmp(dot, "z") == 0) *sub = HPFC_CEQ_Z;
         else if (strcmp(dot, "a") == 0) *sub = HPFC_CEQ_A;
         else if (strcmp(dot, "b") == 0) *sub = HPFC_CEQ_B;
-        else return fail(err, errlen, "unknown key '%s' (%s.z, %s.a or %s.b)", key,
+        else return host_fail(err, errlen, "unknown key '%s' (%s.z, %s.a or %s.b)", key,
                          keys[i].name, keys[i].name, keys[i].name);
         return 0;
     }
@@ -251,10 +240,10 @@ static int find_key(const char *key, int n, int *kidx, int *sub, char *err,
                 return 0;
             }
         }
-        return fail(err, errlen, "unknown key '%s' (%s.0 .. %s.%d for %d joints)", key,
+        return host_fail(err, errlen, "unknown key '%s' (%s.0 .. %s.%d for %d joints)", key,
                     keys[i].name, keys[i].name, n - 1, n);
     }
-    return fail(err, errlen, "unknown key '%s' (%s takes no .suffix)", key, keys[i].name);
+    return host_fail(err, errlen, "unknown key '%s' (%s takes no .suffix)", key, keys[i].name);
 }
 
 static int set_kv(hpfc_params *p, int n, const char *key_in, const char *value_in,
@@ -268,26 +257,26 @@ static int set_kv(hpfc_params *p, int n, const char *key_in, const char *value_i
     const key_desc *d;
     double nums[LIST_MAX];
     if (p == NULL || key_in == NULL || value_in == NULL) {
-        return fail(err, errlen, "internal error: NULL argument");
+        return host_fail(err, errlen, "internal error: NULL argument");
     }
     if (n < 1 || n > HPFC_MAX_DOF) {
-        return fail(err, errlen, "joint count %d outside 1..%d", n, HPFC_MAX_DOF);
+        return host_fail(err, errlen, "joint count %d outside 1..%d", n, HPFC_MAX_DOF);
     }
     /* The key's length without the blanks around it: a --set with leading blanks must
      * not fail where the same line in a file (trimmed first) is taken. */
     while (is_blank(*key_in)) ++key_in;
     klen = strlen(key_in);
     while (klen > 0 && is_blank(key_in[klen - 1])) --klen;
-    if (klen >= sizeof key) return fail(err, errlen, "key too long");
-    if (strlen(value_in) >= sizeof value) return fail(err, errlen, "value too long");
+    if (klen >= sizeof key) return host_fail(err, errlen, "key too long");
+    if (strlen(value_in) >= sizeof value) return host_fail(err, errlen, "value too long");
     memcpy(key, key_in, klen);
     key[klen] = '\0';
     strcpy(value, value_in);
     k = trim(key);
     v = trim(value);
-    if (*k == '\0') return fail(err, errlen, "empty key");
+    if (*k == '\0') return host_fail(err, errlen, "empty key");
     if (find_key(k, n, &kidx, &sub, err, errlen) != 0) return -1;
-    if (*v == '\0') return fail(err, errlen, "%s: missing value", k);
+    if (*v == '\0') return host_fail(err, errlen, "%s: missing value", k);
     d = &keys[kidx];
     switch (d->type) {
     case KT_REAL:
@@ -313,7 +302,7 @@ static int set_kv(hpfc_params *p, int n, const char *key_in, const char *value_i
     case KT_EQ: {
         hpfc_eq_mode m;
         if (hpfc_eq_mode_parse(v, &m) != HPFC_OK) {
-            return fail(err, errlen, "%s: unknown mode '%s' (sign, tanh, quasi-continuous, "
+            return host_fail(err, errlen, "%s: unknown mode '%s' (sign, tanh, quasi-continuous, "
                         "twisting, super-twisting)", k, v);
         }
         p->eq_mode = m;
@@ -322,7 +311,7 @@ static int set_kv(hpfc_params *p, int n, const char *key_in, const char *value_i
     case KT_IN: {
         hpfc_in_mode m;
         if (hpfc_in_mode_parse(v, &m) != HPFC_OK) {
-            return fail(err, errlen, "%s: unknown mode '%s' (pos, tanhp)", k, v);
+            return host_fail(err, errlen, "%s: unknown mode '%s' (pos, tanhp)", k, v);
         }
         p->in_mode = m;
         break;
@@ -352,11 +341,11 @@ int hpfc_params_set_assignment(hpfc_params *p, int n, const char *assignment,
 {
     char buf[PARAMS_FILE_LINE_MAX];
     char *eq;
-    if (assignment == NULL) return fail(err, errlen, "internal error: NULL argument");
-    if (strlen(assignment) >= sizeof buf) return fail(err, errlen, "assignment too long");
+    if (assignment == NULL) return host_fail(err, errlen, "internal error: NULL argument");
+    if (strlen(assignment) >= sizeof buf) return host_fail(err, errlen, "assignment too long");
     strcpy(buf, assignment);
     eq = strchr(buf, '=');
-    if (eq == NULL) return fail(err, errlen, "'%s': expected key=value", assignment);
+    if (eq == NULL) return host_fail(err, errlen, "'%s': expected key=value", assignment);
     *eq = '\0';
     return set_kv(p, n, buf, eq + 1, NULL, NULL, err, errlen);
 }
@@ -372,7 +361,7 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
     hpfc_params tmp;
     long lineno = 0;
     if (name == NULL) name = "(params)";
-    if (fp == NULL || p == NULL) return fail(err, errlen, "%s: internal error: NULL", name);
+    if (fp == NULL || p == NULL) return host_fail(err, errlen, "%s: internal error: NULL", name);
     memset(seen, 0, sizeof seen);
     tmp = *p;
     for (;;) {
@@ -382,10 +371,10 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
         if (r == CSV_EOF) break;
         ++lineno;
         if (r == CSV_E_LONG) {
-            return fail(err, errlen, "%s:%ld: line longer than %d bytes", name, lineno,
+            return host_fail(err, errlen, "%s:%ld: line longer than %d bytes", name, lineno,
                         PARAMS_FILE_LINE_MAX - 1);
         }
-        if (r != CSV_OK) return fail(err, errlen, "%s:%ld: %s", name, lineno,
+        if (r != CSV_OK) return host_fail(err, errlen, "%s:%ld: %s", name, lineno,
                                      csv_result_str(r));
         /* an editor's byte order mark, as the CSV reader takes it */
         s = lineno == 1 ? csv_skip_bom(line) : line;
@@ -395,15 +384,15 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
         if (*s == '\0') continue;
         eq = strchr(s, '=');
         if (eq == NULL) {
-            return fail(err, errlen, "%s:%ld: expected 'key = value', got '%s'", name,
+            return host_fail(err, errlen, "%s:%ld: expected 'key = value', got '%s'", name,
                         lineno, s);
         }
         *eq = '\0';
         if (set_kv(&tmp, n, s, eq + 1, &kidx, &sub, msg, sizeof msg) != 0) {
-            return fail(err, errlen, "%s:%ld: %s", name, lineno, msg);
+            return host_fail(err, errlen, "%s:%ld: %s", name, lineno, msg);
         }
         if (seen[kidx][sub + 1] != 0) {
-            return fail(err, errlen, "%s:%ld: '%s' already set at line %ld", name, lineno,
+            return host_fail(err, errlen, "%s:%ld: '%s' already set at line %ld", name, lineno,
                         trim(s), seen[kidx][sub + 1]);
         }
         seen[kidx][sub + 1] = lineno;
@@ -417,7 +406,7 @@ int hpfc_params_file_load(const char *path, hpfc_params *p, int n, char *err,
 {
     FILE *fp;
     int rc;
-    if (path == NULL) return fail(err, errlen, "internal error: NULL path");
+    if (path == NULL) return host_fail(err, errlen, "internal error: NULL path");
     fp = input_file_open(path, "r", err, errlen);
     if (fp == NULL) return -1;
     rc = hpfc_params_file_read(fp, path, p, n, err, errlen);
@@ -431,19 +420,19 @@ int hpfc_params_file_check(const hpfc_params *p, int n, char *err, size_t errlen
     size_t i;
     hpfc_status st = hpfc_params_validate(p, n, &bad);
     if (st == HPFC_OK) return 0;
-    if (bad == NULL) return fail(err, errlen, "invalid parameters: %s", hpfc_status_str(st));
+    if (bad == NULL) return host_fail(err, errlen, "invalid parameters: %s", hpfc_status_str(st));
     for (i = 0; i < NKEYS; ++i) {
         if (strcmp(keys[i].name, bad) != 0) continue;
         if (keys[i].type == KT_REAL) {
-            return fail(err, errlen, "invalid parameter %s = %.17g", bad,
+            return host_fail(err, errlen, "invalid parameter %s = %.17g", bad,
                         *field_cd(p, keys[i].off));
         }
         if (keys[i].type == KT_VEC3) {
             const double *v = field_cd(p, keys[i].off);
-            return fail(err, errlen, "invalid parameter %s = %.17g, %.17g, %.17g", bad,
+            return host_fail(err, errlen, "invalid parameter %s = %.17g, %.17g, %.17g", bad,
                         v[0], v[1], v[2]);
         }
     }
-    if (strcmp(bad, "n") == 0) return fail(err, errlen, "invalid joint count %d", n);
-    return fail(err, errlen, "invalid parameter %s", bad);
+    if (strcmp(bad, "n") == 0) return host_fail(err, errlen, "invalid joint count %d", n);
+    return host_fail(err, errlen, "invalid parameter %s", bad);
 }

@@ -7,25 +7,16 @@
 
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "csv.h"
+#include "err_msg.h"
 #include "input_file.h"
 #include "params_file.h"
 #include "shape.h"
 #include "shape_file.h"
-
-static void msg(char *err, size_t n, const char *fmt, ...)
-{
-    va_list ap;
-    if (err == NULL || n == 0) return;
-    va_start(ap, fmt);
-    vsnprintf(err, n, fmt, ap);
-    va_end(ap);
-}
 
 /* The scenario's arm, as its maker publishes it (the plants'), with the tool. */
 static int arm_chain(const sim_scenario *s, hpfc_chain *c)
@@ -76,7 +67,7 @@ int sim_scenario_default(sim_scenario *s, char *err, size_t errlen)
     s->stop_time = 0.3;
     sim_cell_default(&s->cell);
     if (arm_chain(s, &c) || hpfc_kin_fk(&c, s->q0, &tcp) != HPFC_OK) {
-        msg(err, errlen, "internal: arm model '%s' failed", s->robot);
+        host_msg(err, errlen, "internal: arm model '%s' failed", s->robot);
         return -1;
     }
     for (i = 0; i < 3; ++i) s->tcp0[i] = tcp.p[i];
@@ -126,8 +117,8 @@ static int nums_in(const char *v, double *x, int want, double lo, double hi, cha
     if (parse_numbers(v, x, want, err, errlen)) return -1;
     for (i = 0; i < want; ++i)
         if (x[i] < lo || x[i] > hi) {
-            if (want == 1) msg(err, errlen, "value %g outside [%g, %g]", x[i], lo, hi);
-            else msg(err, errlen, "item %d, %g, outside [%g, %g]", i + 1, x[i], lo, hi);
+            if (want == 1) host_msg(err, errlen, "value %g outside [%g, %g]", x[i], lo, hi);
+            else host_msg(err, errlen, "item %d, %g, outside [%g, %g]", i + 1, x[i], lo, hi);
             return -1;
         }
     return 0;
@@ -144,7 +135,7 @@ static int num_pos(const char *v, double *x, double hi, char *err, size_t errlen
     double y;
     if (parse_numbers(v, &y, 1, err, errlen)) return -1;
     if (!(y > 0.0 && y <= hi)) {
-        msg(err, errlen, "value %g outside (0, %g]", y, hi);
+        host_msg(err, errlen, "value %g outside (0, %g]", y, hi);
         return -1;
     }
     *x = y;
@@ -172,7 +163,7 @@ static const char *beside_file(const sim_scenario *s, const char *v, char *path,
 {
     if (v[0] == '/' || !s->file_dir[0]) return v;
     if (snprintf(path, cap, "%s/%s", s->file_dir, v) >= (int)cap) {
-        msg(err, errlen, "'%s' beside the scenario file: the path is longer than %d bytes", v,
+        host_msg(err, errlen, "'%s' beside the scenario file: the path is longer than %d bytes", v,
             (int)cap - 1);
         return NULL;
     }
@@ -202,7 +193,7 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
         if (parse_numbers(v, x, 3, err, errlen)) return -1;
         for (i = 0; i < 3; ++i)
             if (!(x[i] > 0.0 && x[i] <= SC_SIZE_MAX)) {
-                msg(err, errlen, "item %d, %g, outside (0, %g] m", i + 1, x[i], SC_SIZE_MAX);
+                host_msg(err, errlen, "item %d, %g, outside (0, %g] m", i + 1, x[i], SC_SIZE_MAX);
                 return -1;
             }
         memcpy(b->size, x, sizeof b->size);
@@ -211,7 +202,7 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
     if (!strcmp(key, "shape")) {
         sim_shape_kind k;
         if (sim_shape_parse(v, &k)) {
-            msg(err, errlen, "'%s': box, cylinder, sphere, cylinder_inside, heightfield or mesh", v);
+            host_msg(err, errlen, "'%s': box, cylinder, sphere, cylinder_inside, heightfield or mesh", v);
             return -1;
         }
         b->shape = k;
@@ -231,7 +222,7 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
         if (b->shape == SIM_SHAPE_MESH)
             return sim_shape_load_stl(&s->scene, b, v, b->mesh_scale > 0.0 ? b->mesh_scale : 1.0,
                                       err, errlen);
-        msg(err, errlen, "a file is read for shape heightfield or mesh: give the shape first");
+        host_msg(err, errlen, "a file is read for shape heightfield or mesh: give the shape first");
         return -1;
     }
     if (!strcmp(key, "k")) return num1(v, &b->k, 1.0, 1e8, err, errlen);
@@ -245,23 +236,23 @@ static int set_body(sim_scenario *s, sim_body *b, const char *key, const char *v
         /* t dx dy dz rx ry rz */
         if (parse_numbers(v, x, 7, err, errlen)) return -1;
         if (x[0] < 0.0 || x[0] > SC_TIME_MAX) {
-            msg(err, errlen, "keyframe time must be in [0, %g] s", SC_TIME_MAX);
+            host_msg(err, errlen, "keyframe time must be in [0, %g] s", SC_TIME_MAX);
             return -1;
         }
         for (i = 1; i < 7; ++i) {
             double lim = i < 4 ? SC_REACH : SC_TURN;
             if (fabs(x[i]) > lim) {
-                msg(err, errlen, "item %d, %g, outside [%g, %g]", i + 1, x[i], -lim, lim);
+                host_msg(err, errlen, "item %d, %g, outside [%g, %g]", i + 1, x[i], -lim, lim);
                 return -1;
             }
         }
         if (sim_motion_add(&b->motion, x[0], &x[1])) {
-            msg(err, errlen, "too many keyframes (max %d)", SIM_MAX_KEYS);
+            host_msg(err, errlen, "too many keyframes (max %d)", SIM_MAX_KEYS);
             return -1;
         }
         return 0;
     }
-    msg(err, errlen, "unknown key '%s'", key);
+    host_msg(err, errlen, "unknown key '%s'", key);
     return -1;
 }
 
@@ -270,7 +261,7 @@ static sim_body *new_obstacle(sim_scenario *s, char *err, size_t errlen)
     sim_body *b;
     double *w;
     if (s->scene.nobst >= SIM_MAX_OBST) {
-        msg(err, errlen, "too many obstacles (max %d)", SIM_MAX_OBST);
+        host_msg(err, errlen, "too many obstacles (max %d)", SIM_MAX_OBST);
         return NULL;
     }
     w = s->obst_w[s->scene.nobst];
@@ -304,7 +295,7 @@ static int move_work_frame(sim_scenario *s, const double *q, char *err, size_t e
     hpfc_pose tcp;
     int i, k;
     if (arm_chain(s, &c) || hpfc_kin_fk(&c, q, &tcp) != HPFC_OK) {
-        msg(err, errlen, "q0: no TCP pose for these joint angles");
+        host_msg(err, errlen, "q0: no TCP pose for these joint angles");
         return -1;
     }
     for (i = 0; i < 3; ++i) {
@@ -330,7 +321,7 @@ static int take_arm(sim_scenario *s, const sim_arm *a, char *err, size_t errlen)
     int i;
     if (s->q0_set || s->ctrl_q0_set) {
         if (c->n != arm_n(s)) {
-            msg(err, errlen, "the arm has %d joints, the scenario's q0 %d: give [robot] before run.q0 "
+            host_msg(err, errlen, "the arm has %d joints, the scenario's q0 %d: give [robot] before run.q0 "
                 "and controller.q0", c->n, arm_n(s));
             return -1;
         }
@@ -338,7 +329,7 @@ static int take_arm(sim_scenario *s, const sim_arm *a, char *err, size_t errlen)
     if (s->q0_set)
         for (i = 0; i < c->n; ++i)
             if (s->q0[i] < c->joint[i].lower || s->q0[i] > c->joint[i].upper) {
-                msg(err, errlen, "run.q0: joint %d, %g rad, outside the %s's limits [%g, %g]", i + 1,
+                host_msg(err, errlen, "run.q0: joint %d, %g rad, outside the %s's limits [%g, %g]", i + 1,
                     s->q0[i], a->name, c->joint[i].lower, c->joint[i].upper);
                 return -1;
             }
@@ -364,19 +355,19 @@ static int load_arm(sim_scenario *s, char *err, size_t errlen)
         r = sim_arm_urdf(&a, s->robot, s->robot_base[0] ? s->robot_base : NULL,
                          s->robot_tip[0] ? s->robot_tip : NULL, err, errlen);
     else if (s->robot_base[0] || s->robot_tip[0]) {
-        msg(err, errlen, "robot.base and robot.tip name the links of a URDF file, not of '%s'", s->robot);
+        host_msg(err, errlen, "robot.base and robot.tip name the links of a URDF file, not of '%s'", s->robot);
         return -1;
     } else
         r = sim_arm_builtin(&a, s->robot, err, errlen);
     if (r) return -1;
     if (a.chain.n < 6) {
-        msg(err, errlen, "%s: %d moving joints; the controller's tasks need 6 or 7", s->robot, a.chain.n);
+        host_msg(err, errlen, "%s: %d moving joints; the controller's tasks need 6 or 7", s->robot, a.chain.n);
         return -1;
     }
     if (s->home_set) {
         int i;
         if (a.chain.n != arm_n(s)) {
-            msg(err, errlen, "the arm has %d joints, robot.home %d: give robot.model before robot.home",
+            host_msg(err, errlen, "the arm has %d joints, robot.home %d: give robot.model before robot.home",
                 a.chain.n, arm_n(s));
             return -1;
         }
@@ -391,7 +382,7 @@ int sim_scenario_set_arm(sim_scenario *s, const char *model, const char *base, c
     static char keep[3][256];
     if (strlen(model) >= sizeof s->robot || strlen(base) >= sizeof s->robot_base ||
         strlen(tip) >= sizeof s->robot_tip || !model[0]) {
-        msg(err, errlen, "an empty or too long model, base or tip");
+        host_msg(err, errlen, "an empty or too long model, base or tip");
         return -1;
     }
     memcpy(keep[0], s->robot, sizeof keep[0]);
@@ -428,7 +419,7 @@ static int set_robot(sim_scenario *s, const char *key, const char *v, char *err,
         if (nums_in(v, q, c->n, -SC_TURN * 2.0, SC_TURN * 2.0, err, errlen)) return -1;
         for (i = 0; i < c->n; ++i)
             if (q[i] < c->joint[i].lower || q[i] > c->joint[i].upper) {
-                msg(err, errlen, "joint %d, %g rad, outside the %s's limits [%g, %g]", i + 1, q[i],
+                host_msg(err, errlen, "joint %d, %g rad, outside the %s's limits [%g, %g]", i + 1, q[i],
                     s->arm.name, c->joint[i].lower, c->joint[i].upper);
                 return -1;
             }
@@ -438,11 +429,11 @@ static int set_robot(sim_scenario *s, const char *key, const char *v, char *err,
         s->home_set = 1;
         return 0;
     } else {
-        msg(err, errlen, "unknown key '%s' in [robot]", key);
+        host_msg(err, errlen, "unknown key '%s' in [robot]", key);
         return -1;
     }
     if (strlen(v) >= cap || strlen(dst) >= sizeof keep) {
-        msg(err, errlen, "longer than %d bytes", (int)cap - 1);
+        host_msg(err, errlen, "longer than %d bytes", (int)cap - 1);
         return -1;
     }
     memcpy(keep, dst, strlen(dst) + 1);
@@ -467,7 +458,7 @@ static int joint_values(const char *v, int n, double *out, double lo, double hi,
         return 0;
     }
     if (nums_in(v, x, 1, lo, hi, err, errlen)) {
-        msg(err, errlen, "one number for every joint or %d, each in [%g, %g], not '%s'", n, lo, hi, v);
+        host_msg(err, errlen, "one number for every joint or %d, each in [%g, %g], not '%s'", n, lo, hi, v);
         return -1;
     }
     for (i = 0; i < n; ++i) out[i] = x[0];
@@ -483,7 +474,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         if (!strcmp(key, "name")) {
             /* cut, it would be another name (and possibly half a UTF-8 character) */
             if (strlen(v) >= sizeof s->name) {
-                msg(err, errlen, "longer than %d bytes", (int)sizeof s->name - 1);
+                host_msg(err, errlen, "longer than %d bytes", (int)sizeof s->name - 1);
                 return -1;
             }
             snprintf(s->name, sizeof s->name, "%s", v);
@@ -493,7 +484,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             if (!strcmp(v, "ode")) s->plant = SIM_PLANT_ODE;
             else if (!strcmp(v, "cvode")) s->plant = SIM_PLANT_CVODE;
             else {
-                msg(err, errlen, "plant must be ode or cvode, not '%s'", v);
+                host_msg(err, errlen, "plant must be ode or cvode, not '%s'", v);
                 return -1;
             }
             return 0;
@@ -506,7 +497,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             double d;
             if (num1(v, &d, 0.0, 4294967295.0, err, errlen)) return -1;
             if (d != floor(d)) {
-                msg(err, errlen, "seed must be a whole number");
+                host_msg(err, errlen, "seed must be a whole number");
                 return -1;
             }
             s->seed = (unsigned long long)d;
@@ -518,7 +509,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             /* the plant starts there: outside the arm's limits it cannot */
             for (i = 0; i < arm_n(s); ++i)
                 if (arm_limits(s, i, &lo, &hi) || q[i] < lo || q[i] > hi) {
-                    msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]", i + 1,
+                    host_msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]", i + 1,
                         q[i], lo, hi);
                     return -1;
                 }
@@ -549,7 +540,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             else if (!strcmp(v, "waypoints")) s->ref = SIM_REF_WAYPOINTS;
             else if (!strcmp(v, "spiral")) s->ref = SIM_REF_SPIRAL;
             else {
-                msg(err, errlen, "reference type must be circle, fixed, raster, waypoints or spiral, not '%s'", v);
+                host_msg(err, errlen, "reference type must be circle, fixed, raster, waypoints or spiral, not '%s'", v);
                 return -1;
             }
             return 0;
@@ -562,7 +553,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         if (!strcmp(key, "accel")) return num1(v, &s->ref_accel, 1e-4, 10.0, err, errlen);
         if (!strcmp(key, "point")) {
             if (s->n_way >= SIM_MAX_WAYPOINTS) {
-                msg(err, errlen, "too many points (max %d)", SIM_MAX_WAYPOINTS);
+                host_msg(err, errlen, "too many points (max %d)", SIM_MAX_WAYPOINTS);
                 return -1;
             }
             if (nums_in(v, s->way[s->n_way], 2, -SC_REACH, SC_REACH, err, errlen)) return -1;
@@ -573,7 +564,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             if (!strcmp(v, "part")) s->ref_on_part = 1;
             else if (!strcmp(v, "work")) s->ref_on_part = 0;
             else {
-                msg(err, errlen, "reference frame must be work or part, not '%s'", v);
+                host_msg(err, errlen, "reference frame must be work or part, not '%s'", v);
                 return -1;
             }
             return 0;
@@ -582,7 +573,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             if (!strcmp(v, "contact")) s->ref_on_contact = 1;
             else if (!strcmp(v, "0")) s->ref_on_contact = 0;
             else {
-                msg(err, errlen, "reference start must be 0 or contact, not '%s'", v);
+                host_msg(err, errlen, "reference start must be 0 or contact, not '%s'", v);
                 return -1;
             }
             return 0;
@@ -607,7 +598,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         return set_body(s, &s->scene.target, key, v, err, errlen);
     } else if (!strcmp(sec, "obstacle")) {
         if (obst_index < 0 || obst_index >= s->scene.nobst) {
-            msg(err, errlen, "no obstacle %d", obst_index + 1);
+            host_msg(err, errlen, "no obstacle %d", obst_index + 1);
             return -1;
         }
         return set_body(s, &s->scene.obst[obst_index], key, v, err, errlen);
@@ -647,7 +638,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             double *a, *w;
             if (nums_in(v, x, 4, -SC_REACH, SC_REACH, err, errlen)) return -1;
             if (s->n_obst_area >= SIM_MAX_OBST) {
-                msg(err, errlen, "too many obstacle areas (max %d)", SIM_MAX_OBST);
+                host_msg(err, errlen, "too many obstacle areas (max %d)", SIM_MAX_OBST);
                 return -1;
             }
             w = s->obst_area_w[s->n_obst_area];
@@ -664,7 +655,7 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             double d;
             if (parse_numbers(v, &d, 1, err, errlen)) return -1;
             if (d != 0.0 && d != 1.0) {
-                msg(err, errlen, "must be 0 or 1, not %g", d);
+                host_msg(err, errlen, "must be 0 or 1, not %g", d);
                 return -1;
             }
             s->payload_comp = d != 0.0;
@@ -686,13 +677,13 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             double lo, hi;
             if (parse_numbers(v, x, 2, err, errlen)) return -1;
             if (!(x[0] >= 1.0 && x[0] <= (double)arm_n(s)) || x[0] != floor(x[0])) {
-                msg(err, errlen, "joint must be 1..%d, not %g", arm_n(s), x[0]);
+                host_msg(err, errlen, "joint must be 1..%d, not %g", arm_n(s), x[0]);
                 return -1;
             }
             j = (int)x[0];
             /* tighter limits for the controller: the arm's own are the outer bound */
             if (arm_limits(s, j - 1, &lo, &hi) || x[1] < lo || x[1] > hi) {
-                msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]", j, x[1], lo, hi);
+                host_msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]", j, x[1], lo, hi);
                 return -1;
             }
             if (!strcmp(key, "soft_lower")) s->soft_lower[j - 1] = x[1];
@@ -703,10 +694,10 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
         if (!strcmp(key, "Fz_stop")) return num1(v, &s->Fz_stop, 1.0, 1e4, err, errlen);
         if (!strcmp(key, "Fxy_stop")) return num1(v, &s->Fxy_stop, 1.0, 1e4, err, errlen);
     } else {
-        msg(err, errlen, "unknown section '%s'", sec);
+        host_msg(err, errlen, "unknown section '%s'", sec);
         return -1;
     }
-    msg(err, errlen, "unknown key '%s' in [%s]", key, sec);
+    host_msg(err, errlen, "unknown key '%s' in [%s]", key, sec);
     return -1;
 }
 
@@ -716,9 +707,9 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
 static void key_msg(char *out, size_t n, const char *sec, const char *key, const char *e)
 {
     size_t kl = strlen(key);
-    if (!strncmp(e, "unknown ", 8)) msg(out, n, "%s", e);
-    else if (!strcmp(sec, "controller") && !strncmp(e, key, kl) && e[kl] == ':') msg(out, n, "%s.%s", sec, e);
-    else msg(out, n, "%s.%s: %s", sec, key, e);
+    if (!strncmp(e, "unknown ", 8)) host_msg(out, n, "%s", e);
+    else if (!strcmp(sec, "controller") && !strncmp(e, key, kl) && e[kl] == ':') host_msg(out, n, "%s.%s", sec, e);
+    else host_msg(out, n, "%s.%s: %s", sec, key, e);
 }
 
 static char *trim(char *p)
@@ -766,7 +757,7 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
     char e[256];
     if (!fp) return -1;
     if (set_file_dir(s, path)) {
-        msg(err, errlen, "%s: the directory's name is too long", path);
+        host_msg(err, errlen, "%s: the directory's name is too long", path);
         fclose(fp);
         return -1;
     }
@@ -777,7 +768,7 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
         if (lr == CSV_EOF) break;
         ++lineno;
         if (lr != CSV_OK) {
-            msg(err, errlen, "%s:%d: %s", path, lineno,
+            host_msg(err, errlen, "%s:%d: %s", path, lineno,
                 lr == CSV_E_LONG ? "line too long" : csv_result_str(lr));
             fclose(fp);
             return -1;
@@ -791,7 +782,7 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
         if (*p == '[') {
             char *close = strchr(p, ']');
             if (!close || close[1] != 0 || close - p - 1 <= 0 || close - p - 1 >= (long)sizeof sec) {
-                msg(err, errlen, "%s:%d: bad section header", path, lineno);
+                host_msg(err, errlen, "%s:%d: bad section header", path, lineno);
                 fclose(fp);
                 return -1;
             }
@@ -799,7 +790,7 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
             snprintf(sec, sizeof sec, "%s", trim(p + 1));
             if (!strcmp(sec, "obstacle")) {
                 if (!new_obstacle(s, e, sizeof e)) {
-                    msg(err, errlen, "%s:%d: %s", path, lineno, e);
+                    host_msg(err, errlen, "%s:%d: %s", path, lineno, e);
                     fclose(fp);
                     return -1;
                 }
@@ -809,7 +800,7 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
                        strcmp(sec, "metrics") && strcmp(sec, "safety") && strcmp(sec, "payload") &&
                        strcmp(sec, "mode") && strcmp(sec, "joints") && strcmp(sec, "robot") &&
                        strcmp(sec, "limits") && strcmp(sec, "port") && strcmp(sec, "watchdog")) {
-                msg(err, errlen, "%s:%d: unknown section [%s]", path, lineno, sec);
+                host_msg(err, errlen, "%s:%d: unknown section [%s]", path, lineno, sec);
                 fclose(fp);
                 return -1;
             }
@@ -817,12 +808,12 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
         }
         eq = strchr(p, '=');
         if (!eq) {
-            msg(err, errlen, "%s:%d: expected 'key = value'", path, lineno);
+            host_msg(err, errlen, "%s:%d: expected 'key = value'", path, lineno);
             fclose(fp);
             return -1;
         }
         if (!sec[0]) {
-            msg(err, errlen, "%s:%d: key before any [section]", path, lineno);
+            host_msg(err, errlen, "%s:%d: key before any [section]", path, lineno);
             fclose(fp);
             return -1;
         }
@@ -831,13 +822,13 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
         if (set_key(s, sec, obst, p, trim(eq + 1), e, sizeof e)) {
             char ke[320];
             key_msg(ke, sizeof ke, sec, p, e);
-            msg(err, errlen, "%s:%d: %s", path, lineno, ke);
+            host_msg(err, errlen, "%s:%d: %s", path, lineno, ke);
             fclose(fp);
             return -1;
         }
     }
     if (ferror(fp)) {
-        msg(err, errlen, "%s: read error", path);
+        host_msg(err, errlen, "%s: read error", path);
         fclose(fp);
         return -1;
     }
@@ -851,14 +842,14 @@ int sim_scenario_set(sim_scenario *s, const char *assignment, char *err, size_t 
     int idx = -1;
     char e[256];
     if (strlen(assignment) >= sizeof buf) {
-        msg(err, errlen, "--set value too long");
+        host_msg(err, errlen, "--set value too long");
         return -1;
     }
     snprintf(buf, sizeof buf, "%s", assignment);
     eq = strchr(buf, '=');
     dot = strchr(buf, '.');
     if (!eq || !dot || dot > eq) {
-        msg(err, errlen, "--set wants section.key=value, got '%s'", assignment);
+        host_msg(err, errlen, "--set wants section.key=value, got '%s'", assignment);
         return -1;
     }
     *eq = 0;
@@ -869,7 +860,7 @@ int sim_scenario_set(sim_scenario *s, const char *assignment, char *err, size_t 
         char *end;
         long k = strtol(sec + 8, &end, 10);
         if (*end || k < 1) {
-            msg(err, errlen, "--set: obstacle index must be 1.., got '%s'", sec);
+            host_msg(err, errlen, "--set: obstacle index must be 1.., got '%s'", sec);
             return -1;
         }
         idx = (int)k - 1;
@@ -878,7 +869,7 @@ int sim_scenario_set(sim_scenario *s, const char *assignment, char *err, size_t 
         idx = 0;
     }
     if (set_key(s, sec, idx, key, trim(eq + 1), e, sizeof e)) {
-        msg(err, errlen, "--set %s: %s", assignment, e);
+        host_msg(err, errlen, "--set %s: %s", assignment, e);
         return -1;
     }
     return 0;
@@ -889,12 +880,12 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
     double ratio;
     const char *bad = NULL;
     if (hpfc_params_validate(&s->params, arm_n(s), &bad) != HPFC_OK) {
-        msg(err, errlen, "controller parameter '%s' is invalid", bad ? bad : "?");
+        host_msg(err, errlen, "controller parameter '%s' is invalid", bad ? bad : "?");
         return -1;
     }
     ratio = s->params.Ts / s->plant_dt;
     if (fabs(ratio - floor(ratio + 0.5)) > 1e-9 || ratio < 1.0) {
-        msg(err, errlen, "plant_dt (%g s) must divide Ts (%g s)", s->plant_dt, s->params.Ts);
+        host_msg(err, errlen, "plant_dt (%g s) must divide Ts (%g s)", s->plant_dt, s->params.Ts);
         return -1;
     }
     {
@@ -905,18 +896,18 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
         for (j = 0; j < arm_n(s); ++j) {
             double lo, hi;
             if (arm_limits(s, j, &lo, &hi)) {
-                msg(err, errlen, "internal: arm model '%s' failed", s->robot);
+                host_msg(err, errlen, "internal: arm model '%s' failed", s->robot);
                 return -1;
             }
             if (!isnan(s->soft_lower[j])) lo = s->soft_lower[j];
             if (!isnan(s->soft_upper[j])) hi = s->soft_upper[j];
             if (!(lo < hi)) {
-                msg(err, errlen, "joint %d: the lower limit (%g rad) must be below the upper (%g rad) "
+                host_msg(err, errlen, "joint %d: the lower limit (%g rad) must be below the upper (%g rad) "
                     "(joints.soft_lower, soft_upper, the arm's limits)", j + 1, lo, hi);
                 return -1;
             }
             if (s->q0[j] < lo - s->params.q_margin || s->q0[j] > hi + s->params.q_margin) {
-                msg(err, errlen, "run.q0: joint %d at %g rad is outside the controller's limits "
+                host_msg(err, errlen, "run.q0: joint %d at %g rad is outside the controller's limits "
                     "[%g, %g] (joints.soft_lower, soft_upper) by more than q_margin %g", j + 1,
                     s->q0[j], lo, hi, s->params.q_margin);
                 return -1;
@@ -932,27 +923,27 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
         for (j = 0; j < a.n; ++j)
             if (s->v_max[j] > a.joint[j].vel_max) {
                 /* the guard is the last bound before the drives: never above the maker's */
-                msg(err, errlen, "limits.v_max: joint %d, %g rad/s, above the arm's %g rad/s", j + 1,
+                host_msg(err, errlen, "limits.v_max: joint %d, %g rad/s, above the arm's %g rad/s", j + 1,
                     s->v_max[j], a.joint[j].vel_max);
                 return -1;
             }
         if (hpfc_params_validate_chain(&s->params, &c, &bad) != HPFC_OK) {
-            msg(err, errlen, "controller parameter '%s' does not fit the arm's limits (joints.soft_lower, "
+            host_msg(err, errlen, "controller parameter '%s' does not fit the arm's limits (joints.soft_lower, "
                 "soft_upper; controller.q0 must lie jl_margin inside them)", bad ? bad : "?");
             return -1;
         }
     }
     if (s->ref == SIM_REF_SPIRAL && !(s->ref_radius > s->ref_spacing)) {
-        msg(err, errlen, "spiral radius (%g m) must exceed its spacing (%g m)", s->ref_radius,
+        host_msg(err, errlen, "spiral radius (%g m) must exceed its spacing (%g m)", s->ref_radius,
             s->ref_spacing);
         return -1;
     }
     if (s->ref == SIM_REF_WAYPOINTS && s->n_way < 1) {
-        msg(err, errlen, "reference type waypoints needs at least one 'point = x y'");
+        host_msg(err, errlen, "reference type waypoints needs at least one 'point = x y'");
         return -1;
     }
     if (s->ref == SIM_REF_RASTER && s->ref_height / s->ref_spacing > SIM_MAX_WAYPOINTS / 2 - 2) {
-        msg(err, errlen, "raster has more than %d lines", SIM_MAX_WAYPOINTS / 2 - 2);
+        host_msg(err, errlen, "raster has more than %d lines", SIM_MAX_WAYPOINTS / 2 - 2);
         return -1;
     }
     {
@@ -964,7 +955,7 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
                 char who[32];
                 if (j == 0) snprintf(who, sizeof who, "target");
                 else snprintf(who, sizeof who, "obstacle %d", j);
-                msg(err, errlen, "%s: shape %s needs %s", who, sim_shape_name(b->shape),
+                host_msg(err, errlen, "%s: shape %s needs %s", who, sim_shape_name(b->shape),
                     b->shape == SIM_SHAPE_HEIGHTFIELD || b->shape == SIM_SHAPE_MESH
                         ? "its file"
                         : b->shape == SIM_SHAPE_SPHERE ? "a radius"
@@ -975,7 +966,7 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
         }
     }
     if (s->duration < s->params.Ts) {
-        msg(err, errlen, "duration shorter than one period");
+        host_msg(err, errlen, "duration shorter than one period");
         return -1;
     }
     return 0;
@@ -987,7 +978,7 @@ int sim_scenario_arm(const sim_scenario *s, hpfc_chain *arm, hpfc_chain *ctrl, c
     hpfc_chain c;
     int j;
     if (arm_chain(s, &c)) {
-        msg(err, errlen, "robot.model '%s': no arm", s->robot);
+        host_msg(err, errlen, "robot.model '%s': no arm", s->robot);
         return -1;
     }
     if (arm) *arm = c;

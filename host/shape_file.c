@@ -4,23 +4,14 @@
 #include "shape_file.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
 #include <admesh/stl.h>
 
 #include "csv.h"
+#include "err_msg.h"
 #include "input_file.h"
-
-static void msg(char *err, size_t n, const char *fmt, ...)
-{
-    va_list ap;
-    if (err == NULL || n == 0) return;
-    va_start(ap, fmt);
-    (void)vsnprintf(err, n, fmt, ap);
-    va_end(ap);
-}
 
 int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char *err,
                                size_t errlen)
@@ -37,19 +28,19 @@ int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char
         int i;
         if (cr == CSV_EOF) break;
         if (cr != CSV_OK) {
-            msg(err, errlen, "%s:%ld: %s", path, r.line, csv_result_str(cr));
+            host_msg(err, errlen, "%s:%ld: %s", path, r.line, csv_result_str(cr));
             (void)fclose(fp); /* a read stream: closing loses nothing */
             return -1;
         }
         if (r.n == 1 && r.cell[0][0] == 0) continue; /* a blank line */
         if (ny == 0) nx = r.n;
         if (r.n != nx) {
-            msg(err, errlen, "%s:%ld: %d heights, the first row has %d", path, r.line, r.n, nx);
+            host_msg(err, errlen, "%s:%ld: %d heights, the first row has %d", path, r.line, r.n, nx);
             (void)fclose(fp);
             return -1;
         }
         if (used + nx > room) {
-            msg(err, errlen, "%s:%ld: more than the %d heights the scene holds", path, r.line,
+            host_msg(err, errlen, "%s:%ld: more than the %d heights the scene holds", path, r.line,
                 room);
             (void)fclose(fp);
             return -1;
@@ -58,7 +49,7 @@ int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char
             double h;
             csv_num_result nr = csv_parse_double(r.cell[i], &h);
             if (nr != CSV_NUM_OK || fabs(h) > SIM_SHAPE_HEIGHT_MAX) {
-                msg(err, errlen, "%s:%ld: cell %d: %s", path, r.line, i + 1,
+                host_msg(err, errlen, "%s:%ld: cell %d: %s", path, r.line, i + 1,
                     nr != CSV_NUM_OK ? csv_num_result_str(nr) : "a height beyond 2 m");
                 (void)fclose(fp);
                 return -1;
@@ -69,7 +60,7 @@ int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char
     }
     (void)fclose(fp);
     if (nx < 2 || ny < 2) {
-        msg(err, errlen, "%s: %d x %d heights; a height field needs at least 2 x 2", path, nx, ny);
+        host_msg(err, errlen, "%s: %d x %d heights; a height field needs at least 2 x 2", path, nx, ny);
         return -1;
     }
     b->hf_off = s->pool.hf_used;
@@ -86,7 +77,7 @@ int sim_shape_load_stl(sim_scene *s, sim_body *b, const char *path, double scale
     char name[1024];
     int k, i, j, n, room = SIM_MESH_MAX - s->pool.mesh_used;
     if (strlen(path) >= sizeof name) {
-        msg(err, errlen, "%s: path too long", path);
+        host_msg(err, errlen, "%s: path too long", path);
         return -1;
     }
     /* ADMesh reports an unreadable file on stderr only, and opens whatever it is
@@ -97,13 +88,13 @@ int sim_shape_load_stl(sim_scene *s, sim_body *b, const char *path, double scale
     stl_open(&stl, name);
     if (stl.error) {
         stl_close(&stl);
-        msg(err, errlen, "%s: not a readable STL file (ADMesh)", path);
+        host_msg(err, errlen, "%s: not a readable STL file (ADMesh)", path);
         return -1;
     }
     n = stl.stats.number_of_facets;
     if (n < 1 || n > room) {
         stl_close(&stl);
-        msg(err, errlen, "%s: %d triangles; the scene holds 1 to %d more", path, n, room);
+        host_msg(err, errlen, "%s: %d triangles; the scene holds 1 to %d more", path, n, room);
         return -1;
     }
     for (k = 0; k < n; ++k) {
@@ -114,7 +105,7 @@ int sim_shape_load_stl(sim_scene *s, sim_body *b, const char *path, double scale
                 double x = scale * v[j];
                 if (!isfinite(x) || fabs(x) > SIM_SHAPE_HEIGHT_MAX) {
                     stl_close(&stl);
-                    msg(err, errlen, "%s: triangle %d, vertex %d: a coordinate beyond 2 m (or not "
+                    host_msg(err, errlen, "%s: triangle %d, vertex %d: a coordinate beyond 2 m (or not "
                         "finite) once scaled by %g", path, k + 1, i + 1, scale);
                     return -1;
                 }

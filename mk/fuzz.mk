@@ -38,10 +38,11 @@ fuzz_src_egm      := port/egm.c port/egm.pb.c
 fuzz_src_cia402   := port/canopen.c port/cia402.c port/cia402_drive_emu.c \
                      port/can_io_socketcan.c port/port.c
 fuzz_src_csv      := host/csv.c
-fuzz_src_params   := host/params_file.c host/csv.c host/input_file.c $(SRC)
+fuzz_src_params   := host/params_file.c host/csv.c host/input_file.c host/err_msg.c $(SRC)
 fuzz_src_scenario := host/scenario.c host/params_file.c host/csv.c host/scene.c host/shape.c host/shape_file.c \
-                     host/sensor_cfg.c host/cell.c host/cli.c host/arm.c host/urdf.c host/input_file.c $(SRC)
-fuzz_src_urdf     := host/urdf.c host/input_file.c $(SRC)
+                     host/sensor_cfg.c host/cell.c host/cli.c host/arm.c host/urdf.c host/input_file.c \
+                     host/err_msg.c $(SRC)
+fuzz_src_urdf     := host/urdf.c host/input_file.c host/err_msg.c $(SRC)
 fuzz_src_step     := $(SRC)
 fuzz_obj_rdt      := $(PORT_LIB)
 fuzz_obj_jproto   := $(PORT_LIB)

@@ -26,11 +26,12 @@ CORE_SRC=$(ls src/*.c)
 # host/urdf_write.c, the writer of the files other URDF tools read, the sensor's
 # calibration page: its HTTP reader, page reader, fetch and server (network input), and
 # host/shape_file.c with host/shape.c, the readers of the part shapes' files and the
-# geometry on their data, and host/input_file.c, which opens the files those read.
+# geometry on their data, and host/input_file.c with host/err_msg.c, which open the
+# files those read and word their refusals.
 # port/*.pb.c is nanopb's generated code (docs/egm.md), not checked; the codec that
 # uses it (port/egm.c) is
 PORT_SRC="$(ls port/*.c | grep -v '\.pb\.c$') host/port_fault.c host/urdf.c host/urdf_write.c host/http_msg.c \
-host/netft_page.c host/netft_fetch.c host/netft_httpd.c host/shape_file.c host/shape.c host/input_file.c"
+host/netft_page.c host/netft_fetch.c host/netft_httpd.c host/shape_file.c host/shape.c host/input_file.c host/err_msg.c"
 start=$(date +%s)
 
 # --- cppcheck: the core as the core is built (no POSIX), then the port -------------
