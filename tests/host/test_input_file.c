@@ -21,7 +21,7 @@
 #include "scenario.h"
 #include "urdf.h"
 
-static char dir[256], fifo[300], reg[300], big[300], ini[300];
+static char dir[256], fifo[300], reg[300], big[300], ini[300], missing[300];
 static char err[600];
 
 static int setup(void **st)
@@ -35,6 +35,7 @@ static int setup(void **st)
     snprintf(reg, sizeof reg, "%s/plain.txt", dir);
     snprintf(big, sizeof big, "%s/big.urdf", dir);
     snprintf(ini, sizeof ini, "%s/s.ini", dir);
+    snprintf(missing, sizeof missing, "%s/no-such-file", dir);
     if (mkfifo(fifo, 0600) != 0) return -1;
     f = fopen(reg, "w");
     if (!f) return -1;
@@ -84,8 +85,8 @@ static void test_kinds(void **st)
     says(dir, "not a regular file (a directory)");
     assert_null(input_file_open("/dev/zero", "rb", err, sizeof err));
     says("/dev/zero", "not a regular file (a device)");
-    assert_int_equal(input_file_check("/no/such/file", err, sizeof err), -1);
-    says("/no/such/file", "cannot open: No such file or directory");
+    assert_int_equal(input_file_check(missing, err, sizeof err), -1);
+    says(missing, "cannot open: No such file or directory");
     assert_int_equal(input_file_check(NULL, err, sizeof err), -1);
     assert_int_equal(input_file_check(NULL, NULL, 0), -1);
 
