@@ -16,10 +16,9 @@ void host_msg(char *err, size_t errlen, const char *fmt, ...)
 int host_fail(char *err, size_t errlen, const char *fmt, ...)
 {
     va_list ap;
-    if (err != NULL && errlen > 0) {
-        va_start(ap, fmt);
-        (void)vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
+    if (err == NULL || errlen == 0) return -1;
+    va_start(ap, fmt);
+    (void)vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
     return -1;
 }
