@@ -129,7 +129,8 @@ int sim_arm_builtin(sim_arm *a, const char *name, char *err, size_t errlen)
     memset(a, 0, sizeof *a);
     if (strlen(name) >= sizeof a->name || hpfc_robot_by_name(name, &a->chain) != HPFC_OK ||
         hpfc_robot_home_by_name(name, a->home) != HPFC_OK) {
-        host_msg(err, errlen, "'%s' is no built-in arm (sawyer, panda, iiwa14) nor a .urdf file", name);
+        host_msg(err, errlen, "'%s' is no built-in arm (sawyer, panda, iiwa14) nor a .urdf file",
+                 name);
         return -1;
     }
     (void)snprintf(a->name, sizeof a->name, "%s", name);
@@ -327,6 +328,6 @@ int sim_arm_find_home(const hpfc_chain *c, double q[HPFC_MAX_DOF], char *err, si
             return 0;
         }
     host_msg(err, errlen, "no posture puts the tool straight down %.2f to %.2f m in front of the shoulder",
-        dx[0] * R, dx[1] * R);
+             dx[0] * R, dx[1] * R);
     return -1;
 }

@@ -4,21 +4,24 @@
 #include <stdarg.h>
 #include <stdio.h>
 
+static void vmsg(char *err, size_t errlen, const char *fmt, va_list ap)
+{
+    if (err != NULL && errlen > 0) (void)vsnprintf(err, errlen, fmt, ap);
+}
+
 void host_msg(char *err, size_t errlen, const char *fmt, ...)
 {
     va_list ap;
-    if (err == NULL || errlen == 0) return;
     va_start(ap, fmt);
-    (void)vsnprintf(err, errlen, fmt, ap);
+    vmsg(err, errlen, fmt, ap);
     va_end(ap);
 }
 
 int host_fail(char *err, size_t errlen, const char *fmt, ...)
 {
     va_list ap;
-    if (err == NULL || errlen == 0) return -1;
     va_start(ap, fmt);
-    (void)vsnprintf(err, errlen, fmt, ap);
+    vmsg(err, errlen, fmt, ap);
     va_end(ap);
     return -1;
 }

@@ -130,11 +130,11 @@ int hpfc_params_parse_list(const char *value, double *out, int want, char *err,
     if (r == -1) return host_fail(err, errlen, "empty item %d in the list '%s'", cnt, value);
     if (r == -2) {
         return host_fail(err, errlen, "expected %d number%s, got more than %d", want,
-                    want == 1 ? "" : "s", LIST_MAX);
+                         want == 1 ? "" : "s", LIST_MAX);
     }
     if (cnt != want) {
         return host_fail(err, errlen, "expected %d number%s, got %d", want, want == 1 ? "" : "s",
-                    cnt);
+                         cnt);
     }
     for (i = 0; i < cnt; ++i) {
         csv_num_result nr = csv_parse_double(tok[i], &out[i]);
@@ -183,8 +183,10 @@ static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
         char text[PARAMS_FILE_LINE_MAX];
         snprintf(text, sizeof text, "%s", value);
         r = split_list(value, tok, 8, &cnt, 1);
-        if (r == -1) return host_fail(err, errlen, "%s: empty item %d in the list '%s'", key, cnt, text);
-        if (r == -2) return host_fail(err, errlen, "%s: too many items in the list '%s'", key, text);
+        if (r == -1) return host_fail(err, errlen, "%s: empty item %d in the list '%s'", key, cnt,
+                                      text);
+        if (r == -2) return host_fail(err, errlen, "%s: too many items in the list '%s'", key,
+                                      text);
     }
     if (cnt == 1 && strcmp(tok[0], "none") == 0) {
         *mask = 0;
@@ -196,8 +198,8 @@ static int parse_mask(const char *key, char *value, unsigned *mask, char *err,
         }
         if (j == 6) {
             return host_fail(err, errlen,
-                        "%s: unknown component '%s' (x, y, z, rx, ry, rz, or none alone)",
-                        key, tok[i]);
+                             "%s: unknown component '%s' (x, y, z, rx, ry, rz, or none alone)",
+                             key, tok[i]);
         }
         m |= 1u << j;
     }
@@ -226,7 +228,7 @@ static int find_key(const char *key, int n, int *kidx, int *sub, char *err,
         else if (strcmp(dot, "a") == 0) *sub = HPFC_CEQ_A;
         else if (strcmp(dot, "b") == 0) *sub = HPFC_CEQ_B;
         else return host_fail(err, errlen, "unknown key '%s' (%s.z, %s.a or %s.b)", key,
-                         keys[i].name, keys[i].name, keys[i].name);
+                              keys[i].name, keys[i].name, keys[i].name);
         return 0;
     }
     if (keys[i].type == KT_QVEC) {
@@ -241,7 +243,7 @@ static int find_key(const char *key, int n, int *kidx, int *sub, char *err,
             }
         }
         return host_fail(err, errlen, "unknown key '%s' (%s.0 .. %s.%d for %d joints)", key,
-                    keys[i].name, keys[i].name, n - 1, n);
+                         keys[i].name, keys[i].name, n - 1, n);
     }
     return host_fail(err, errlen, "unknown key '%s' (%s takes no .suffix)", key, keys[i].name);
 }
@@ -303,7 +305,7 @@ static int set_kv(hpfc_params *p, int n, const char *key_in, const char *value_i
         hpfc_eq_mode m;
         if (hpfc_eq_mode_parse(v, &m) != HPFC_OK) {
             return host_fail(err, errlen, "%s: unknown mode '%s' (sign, tanh, quasi-continuous, "
-                        "twisting, super-twisting)", k, v);
+                             "twisting, super-twisting)", k, v);
         }
         p->eq_mode = m;
         break;
@@ -372,10 +374,10 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
         ++lineno;
         if (r == CSV_E_LONG) {
             return host_fail(err, errlen, "%s:%ld: line longer than %d bytes", name, lineno,
-                        PARAMS_FILE_LINE_MAX - 1);
+                             PARAMS_FILE_LINE_MAX - 1);
         }
         if (r != CSV_OK) return host_fail(err, errlen, "%s:%ld: %s", name, lineno,
-                                     csv_result_str(r));
+                                          csv_result_str(r));
         /* an editor's byte order mark, as the CSV reader takes it */
         s = lineno == 1 ? csv_skip_bom(line) : line;
         hash = strchr(s, '#');
@@ -385,7 +387,7 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
         eq = strchr(s, '=');
         if (eq == NULL) {
             return host_fail(err, errlen, "%s:%ld: expected 'key = value', got '%s'", name,
-                        lineno, s);
+                             lineno, s);
         }
         *eq = '\0';
         if (set_kv(&tmp, n, s, eq + 1, &kidx, &sub, msg, sizeof msg) != 0) {
@@ -393,7 +395,7 @@ int hpfc_params_file_read(FILE *fp, const char *name, hpfc_params *p, int n,
         }
         if (seen[kidx][sub + 1] != 0) {
             return host_fail(err, errlen, "%s:%ld: '%s' already set at line %ld", name, lineno,
-                        trim(s), seen[kidx][sub + 1]);
+                             trim(s), seen[kidx][sub + 1]);
         }
         seen[kidx][sub + 1] = lineno;
     }
@@ -425,12 +427,12 @@ int hpfc_params_file_check(const hpfc_params *p, int n, char *err, size_t errlen
         if (strcmp(keys[i].name, bad) != 0) continue;
         if (keys[i].type == KT_REAL) {
             return host_fail(err, errlen, "invalid parameter %s = %.17g", bad,
-                        *field_cd(p, keys[i].off));
+                             *field_cd(p, keys[i].off));
         }
         if (keys[i].type == KT_VEC3) {
             const double *v = field_cd(p, keys[i].off);
             return host_fail(err, errlen, "invalid parameter %s = %.17g, %.17g, %.17g", bad,
-                        v[0], v[1], v[2]);
+                             v[0], v[1], v[2]);
         }
     }
     if (strcmp(bad, "n") == 0) return host_fail(err, errlen, "invalid joint count %d", n);

@@ -164,7 +164,7 @@ static const char *beside_file(const sim_scenario *s, const char *v, char *path,
     if (v[0] == '/' || !s->file_dir[0]) return v;
     if (snprintf(path, cap, "%s/%s", s->file_dir, v) >= (int)cap) {
         host_msg(err, errlen, "'%s' beside the scenario file: the path is longer than %d bytes", v,
-            (int)cap - 1);
+                 (int)cap - 1);
         return NULL;
     }
     return path;
@@ -322,7 +322,7 @@ static int take_arm(sim_scenario *s, const sim_arm *a, char *err, size_t errlen)
     if (s->q0_set || s->ctrl_q0_set) {
         if (c->n != arm_n(s)) {
             host_msg(err, errlen, "the arm has %d joints, the scenario's q0 %d: give [robot] before run.q0 "
-                "and controller.q0", c->n, arm_n(s));
+                     "and controller.q0", c->n, arm_n(s));
             return -1;
         }
     }
@@ -330,7 +330,7 @@ static int take_arm(sim_scenario *s, const sim_arm *a, char *err, size_t errlen)
         for (i = 0; i < c->n; ++i)
             if (s->q0[i] < c->joint[i].lower || s->q0[i] > c->joint[i].upper) {
                 host_msg(err, errlen, "run.q0: joint %d, %g rad, outside the %s's limits [%g, %g]", i + 1,
-                    s->q0[i], a->name, c->joint[i].lower, c->joint[i].upper);
+                         s->q0[i], a->name, c->joint[i].lower, c->joint[i].upper);
                 return -1;
             }
     old = s->arm;
@@ -368,7 +368,7 @@ static int load_arm(sim_scenario *s, char *err, size_t errlen)
         int i;
         if (a.chain.n != arm_n(s)) {
             host_msg(err, errlen, "the arm has %d joints, robot.home %d: give robot.model before robot.home",
-                a.chain.n, arm_n(s));
+                     a.chain.n, arm_n(s));
             return -1;
         }
         for (i = 0; i < HPFC_MAX_DOF; ++i) a.home[i] = s->arm.home[i];
@@ -419,8 +419,8 @@ static int set_robot(sim_scenario *s, const char *key, const char *v, char *err,
         if (nums_in(v, q, c->n, -SC_TURN * 2.0, SC_TURN * 2.0, err, errlen)) return -1;
         for (i = 0; i < c->n; ++i)
             if (q[i] < c->joint[i].lower || q[i] > c->joint[i].upper) {
-                host_msg(err, errlen, "joint %d, %g rad, outside the %s's limits [%g, %g]", i + 1, q[i],
-                    s->arm.name, c->joint[i].lower, c->joint[i].upper);
+                host_msg(err, errlen, "joint %d, %g rad, outside the %s's limits [%g, %g]", i + 1,
+                         q[i], s->arm.name, c->joint[i].lower, c->joint[i].upper);
                 return -1;
             }
         a = s->arm;
@@ -509,8 +509,8 @@ static int set_key(sim_scenario *s, const char *sec, int obst_index, const char 
             /* the plant starts there: outside the arm's limits it cannot */
             for (i = 0; i < arm_n(s); ++i)
                 if (arm_limits(s, i, &lo, &hi) || q[i] < lo || q[i] > hi) {
-                    host_msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]", i + 1,
-                        q[i], lo, hi);
+                    host_msg(err, errlen, "joint %d, %g rad, outside the arm's limits [%g, %g]",
+                             i + 1, q[i], lo, hi);
                     return -1;
                 }
             if (move_work_frame(s, q, err, errlen)) return -1;
@@ -769,7 +769,7 @@ static int load_file(sim_scenario *s, const char *path, char *err, size_t errlen
         ++lineno;
         if (lr != CSV_OK) {
             host_msg(err, errlen, "%s:%d: %s", path, lineno,
-                lr == CSV_E_LONG ? "line too long" : csv_result_str(lr));
+                     lr == CSV_E_LONG ? "line too long" : csv_result_str(lr));
             fclose(fp);
             return -1;
         }
@@ -903,13 +903,14 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
             if (!isnan(s->soft_upper[j])) hi = s->soft_upper[j];
             if (!(lo < hi)) {
                 host_msg(err, errlen, "joint %d: the lower limit (%g rad) must be below the upper (%g rad) "
-                    "(joints.soft_lower, soft_upper, the arm's limits)", j + 1, lo, hi);
+                         "(joints.soft_lower, soft_upper, the arm's limits)", j + 1, lo, hi);
                 return -1;
             }
             if (s->q0[j] < lo - s->params.q_margin || s->q0[j] > hi + s->params.q_margin) {
-                host_msg(err, errlen, "run.q0: joint %d at %g rad is outside the controller's limits "
-                    "[%g, %g] (joints.soft_lower, soft_upper) by more than q_margin %g", j + 1,
-                    s->q0[j], lo, hi, s->params.q_margin);
+                host_msg(err, errlen,
+                         "run.q0: joint %d at %g rad is outside the controller's limits "
+                         "[%g, %g] (joints.soft_lower, soft_upper) by more than q_margin %g", j + 1,
+                         s->q0[j], lo, hi, s->params.q_margin);
                 return -1;
             }
         }
@@ -924,18 +925,18 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
             if (s->v_max[j] > a.joint[j].vel_max) {
                 /* the guard is the last bound before the drives: never above the maker's */
                 host_msg(err, errlen, "limits.v_max: joint %d, %g rad/s, above the arm's %g rad/s", j + 1,
-                    s->v_max[j], a.joint[j].vel_max);
+                         s->v_max[j], a.joint[j].vel_max);
                 return -1;
             }
         if (hpfc_params_validate_chain(&s->params, &c, &bad) != HPFC_OK) {
             host_msg(err, errlen, "controller parameter '%s' does not fit the arm's limits (joints.soft_lower, "
-                "soft_upper; controller.q0 must lie jl_margin inside them)", bad ? bad : "?");
+                     "soft_upper; controller.q0 must lie jl_margin inside them)", bad ? bad : "?");
             return -1;
         }
     }
     if (s->ref == SIM_REF_SPIRAL && !(s->ref_radius > s->ref_spacing)) {
         host_msg(err, errlen, "spiral radius (%g m) must exceed its spacing (%g m)", s->ref_radius,
-            s->ref_spacing);
+                 s->ref_spacing);
         return -1;
     }
     if (s->ref == SIM_REF_WAYPOINTS && s->n_way < 1) {
@@ -956,11 +957,11 @@ int sim_scenario_check(const sim_scenario *s, char *err, size_t errlen)
                 if (j == 0) snprintf(who, sizeof who, "target");
                 else snprintf(who, sizeof who, "obstacle %d", j);
                 host_msg(err, errlen, "%s: shape %s needs %s", who, sim_shape_name(b->shape),
-                    b->shape == SIM_SHAPE_HEIGHTFIELD || b->shape == SIM_SHAPE_MESH
-                        ? "its file"
-                        : b->shape == SIM_SHAPE_SPHERE ? "a radius"
-                        : b->shape == SIM_SHAPE_CYLINDER ? "a radius and a length"
-                                                         : "a radius, a length and a thickness");
+                         b->shape == SIM_SHAPE_HEIGHTFIELD || b->shape == SIM_SHAPE_MESH
+                             ? "its file"
+                             : b->shape == SIM_SHAPE_SPHERE ? "a radius"
+                             : b->shape == SIM_SHAPE_CYLINDER ? "a radius and a length"
+                                                              : "a radius, a length and a thickness");
                 return -1;
             }
         }

@@ -35,13 +35,14 @@ int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char
         if (r.n == 1 && r.cell[0][0] == 0) continue; /* a blank line */
         if (ny == 0) nx = r.n;
         if (r.n != nx) {
-            host_msg(err, errlen, "%s:%ld: %d heights, the first row has %d", path, r.line, r.n, nx);
+            host_msg(err, errlen, "%s:%ld: %d heights, the first row has %d", path, r.line, r.n,
+                     nx);
             (void)fclose(fp);
             return -1;
         }
         if (used + nx > room) {
             host_msg(err, errlen, "%s:%ld: more than the %d heights the scene holds", path, r.line,
-                room);
+                     room);
             (void)fclose(fp);
             return -1;
         }
@@ -50,7 +51,7 @@ int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char
             csv_num_result nr = csv_parse_double(r.cell[i], &h);
             if (nr != CSV_NUM_OK || fabs(h) > SIM_SHAPE_HEIGHT_MAX) {
                 host_msg(err, errlen, "%s:%ld: cell %d: %s", path, r.line, i + 1,
-                    nr != CSV_NUM_OK ? csv_num_result_str(nr) : "a height beyond 2 m");
+                         nr != CSV_NUM_OK ? csv_num_result_str(nr) : "a height beyond 2 m");
                 (void)fclose(fp);
                 return -1;
             }
@@ -60,7 +61,8 @@ int sim_shape_load_heightfield(sim_scene *s, sim_body *b, const char *path, char
     }
     (void)fclose(fp);
     if (nx < 2 || ny < 2) {
-        host_msg(err, errlen, "%s: %d x %d heights; a height field needs at least 2 x 2", path, nx, ny);
+        host_msg(err, errlen, "%s: %d x %d heights; a height field needs at least 2 x 2", path, nx,
+                 ny);
         return -1;
     }
     b->hf_off = s->pool.hf_used;
@@ -105,8 +107,9 @@ int sim_shape_load_stl(sim_scene *s, sim_body *b, const char *path, double scale
                 double x = scale * v[j];
                 if (!isfinite(x) || fabs(x) > SIM_SHAPE_HEIGHT_MAX) {
                     stl_close(&stl);
-                    host_msg(err, errlen, "%s: triangle %d, vertex %d: a coordinate beyond 2 m (or not "
-                        "finite) once scaled by %g", path, k + 1, i + 1, scale);
+                    host_msg(err, errlen,
+                             "%s: triangle %d, vertex %d: a coordinate beyond 2 m (or not "
+                             "finite) once scaled by %g", path, k + 1, i + 1, scale);
                     return -1;
                 }
                 s->pool.tri[s->pool.mesh_used + k][i][j] = x;
