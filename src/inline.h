@@ -1,8 +1,9 @@
 /* Compiler hints of the real-time path, private: full unrolling of the short fixed-width
  * loops and forced inlining of helpers instantiated once per compile-time width (GCC's -O2
  * keeps both rolled or out of line, and at these sizes the control costs as much as the
- * arithmetic), and the one rare branch that must stay out of its caller's frame. Hints only: any C99 compiler builds the same code without them, and a
- * build for size (-Os, a flash-tight target) goes without them. */
+ * arithmetic), and the one rare branch that must stay out of its caller's frame. Hints
+ * only: any C99 compiler builds the same code without them, and a build for size (-Os,
+ * a flash-tight target) goes without the first two. */
 #ifndef HPFC_SRC_INLINE_H
 #define HPFC_SRC_INLINE_H
 

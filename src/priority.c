@@ -13,9 +13,9 @@
  * Jacobi rotations are not needed and the free basis after the level is Z' G[:, p..f).
  * A level that may keep fewer rows or be damped (level 2) carries the rotations along
  * in the pass that finds its values: T = Y S J, the kept directions are Z' E J_i' for
- * the kept i and the free ones Z' E J_i' for the others and Z' G[:, p..f). Every update is an orthogonal transformation, so no Gram-Schmidt,
- * re-projection or completion of round-off rows is ever needed, and level 3 costs
- * O(n f).
+ * the kept i and the free ones Z' E J_i' for the others and Z' G[:, p..f). Every update
+ * is an orthogonal transformation, so no Gram-Schmidt, re-projection or completion of
+ * round-off rows is ever needed, and level 3 costs O(n f).
  *
  * Vectors are stored at their full compile-time width, zero-padded, and the short
  * kernels are unrolled over it: at these sizes loop control would cost more than
@@ -365,17 +365,18 @@ static void apply_g_all(double (*loc)[NL], int nf, const double X[][NL], const d
  * overestimate p times. So rtol^4 ||N||_F^2 ||M||_F^2 < 1 and (atol / unscale)^4
  * ||M||_F^2 < 1 decide, asked with a 1e-4 margin: the caller checked ||T||_F ||W||_F <=
  * 1e8, so the computed W is within 1e-6 ||W||_F of the exact one and M within 2e-6
- * ||W||_F^2 <= 2e-6 sqrt(p) ||M||_F; N is exact to p eps. W is held packed by columns
- * (its lower triangle, 28 entries) with rows p.. zero, so that this frame stays within
- * the stack bound; T's column i is K's row i, zero beyond p, so every dot product runs
- * to NL and unrolls. Out of line: it runs only on the few levels near the cut-off. */
+ * ||W||_F^2 <= 2e-6 sqrt(p) ||M||_F; N is exact to p eps. inv is the first bound's
+ * diagonal of W. W is formed again, in the first bound's order, and held packed by
+ * columns (its lower triangle, 28 entries, rows p.. zero): the first bound holds one
+ * column only, so that level_add's frame stays within the stack bound, and this frame
+ * is small too. T's column i is K's row i, zero beyond p, so every dot product runs to
+ * NL and unrolls. Out of line: it runs only on the few levels near the cut-off. */
 #define WP(j) ((j) * NL - (j) * ((j) - 1) / 2 - (j)) /* W(i, j), i >= j, at W[WP(j) + i] */
-static HPFC_NOINLINE int full_rank_second(const jacobi_row *K, int p, double unscale,
-                                          const hpfc_pinv_tol *tol)
+static HPFC_NOINLINE int full_rank_second(const jacobi_row *K, int p, const double *inv,
+                                          double unscale, const hpfc_pinv_tol *tol)
 {
-    double W[NL * (NL + 1) / 2], inv[NL], m2 = 0.0, n2 = 0.0, fl, r2;
+    double W[NL * (NL + 1) / 2], m2 = 0.0, n2 = 0.0, fl, r2;
     int i, j, l;
-    for (i = 0; i < p; ++i) inv[i] = 1.0 / K[i][i]; /* non-zero: checked */
     HPFC_UNROLL
     for (j = 0; j < NL; ++j) {
         double *w = W + WP(j);
@@ -462,7 +463,7 @@ HPFC_INLINE int full_rank_certain_w(const jacobi_row *K, int p, double fc, doubl
      * less than the sweeps they save (under five rows two sweeps and the discs cost
      * about half the bound's 700 instructions; at seven, ten times as much). */
     if (!tall && p >= 5 && tol->rtol * kf < 1.5 && tol->atol * wf < 1.5 * unscale)
-        return full_rank_second(K, p, unscale, tol);
+        return full_rank_second(K, p, inv, unscale, tol);
     return 0;
 }
 

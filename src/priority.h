@@ -57,12 +57,13 @@ enum {
 };
 
 /** As hpfc_task_add, but the singular values are computed only when the rank rule
- *  needs them: a level whose full rank a condition bound (||T||_F ||T^-1||_F) already
- *  proves keeps all its rows without them, and svd_ws->k is then 0; so does a level
- *  wanted whole (HPFC_LEVEL_WHOLE) whose sweeps Gershgorin's discs prove full rank
- *  before they end. The decision is the same as hpfc_task_add's. fac (may be NULL)
- *  receives the level's triangle, for hpfc_level_values. flags: HPFC_LEVEL_* or 0.
- *  This is what hpfc_step uses. */
+ *  needs them: a level whose full rank a condition bound proves (||T||_F ||T^-1||_F, or
+ *  near the cut-off the Gram matrices' ||T'T||_F ||T^-T T^-1||_F) keeps all its rows
+ *  without them, and svd_ws->k is then 0; so does a level wanted whole
+ *  (HPFC_LEVEL_WHOLE) whose sweeps Gershgorin's discs prove full rank before they end.
+ *  The decision is the same as hpfc_task_add's. fac (may be NULL) receives the level's
+ *  triangle, for hpfc_level_values. flags: HPFC_LEVEL_* or 0. This is what hpfc_step
+ *  uses. */
 hpfc_status hpfc_level_add(hpfc_nullspace *ns, const hpfc_mat *A, const double *b,
                            const hpfc_pinv_tol *tol, double *qdd, hpfc_svd *svd_ws,
                            int *rank, hpfc_level_factor *fac, unsigned flags);

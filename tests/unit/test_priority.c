@@ -309,7 +309,7 @@ static void test_level_add_matches_task_add(void **st)
                   "by the bound's second chance\n",
                   certain, decided, near, whole_refused, discs, second);
     assert_true(certain > 1000 && decided > 1000 && near > 1000 && whole_refused > 1000);
-    assert_true(discs > 20 && second > 50);
+    assert_true(discs > 100 && second > 50);
     {
         hpfc_level_factor bad;
         double sv[HPFC_MAT_MAX];
